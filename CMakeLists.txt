@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.16)
+project(USER-SLM VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(SLMFindLAMMPS)
+
+set(SLM_SOURCES
+  src/USER-SLM/slm_plugin.cpp
+  src/USER-SLM/fix_slm.cpp
+  src/USER-SLM/fix_slm_temperature.cpp
+  src/USER-SLM/pair_slm_conduction.cpp)
+
+# a MODULE: symbols of LAMMPS and MPI resolve from the host process at load time
+add_library(slmplugin MODULE ${SLM_SOURCES})
+target_link_libraries(slmplugin PRIVATE slm_lammps)
+target_compile_definitions(slmplugin PRIVATE SLM_VERSION="${PROJECT_VERSION}")
+target_include_directories(slmplugin PRIVATE src/USER-SLM)
+set_target_properties(slmplugin PROPERTIES PREFIX "" SUFFIX ".so")
+target_compile_options(slmplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
+
+# unit tests of the header-only physics (kernel, property laws, H <-> T)
+add_executable(slm_unit_tests tests/unit/test_physics.cpp)
+target_include_directories(slm_unit_tests PRIVATE src/USER-SLM)

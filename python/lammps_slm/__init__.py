@@ -1,0 +1,110 @@
+"""USER-SLM: SPH model of selective laser melting as a LAMMPS plugin.
+
+Finds the compiled plugin ``slmplugin.so``, makes the pip wheel's LAMMPS
+loadable from Python (its liblammps needs the mpich wheel's libmpi, which is
+not on the loader path), and creates LAMMPS instances with the plugin loaded
+and checked.
+"""
+
+import ctypes
+import os
+import sys
+from pathlib import Path
+
+__version__ = "0.1.0"
+
+REPO = Path(__file__).resolve().parents[2]
+STYLES = {"fix": ["slm", "slm/temperature"], "pair": ["slm/conduction"]}
+
+
+def plugin_path():
+    """Path of slmplugin.so: $SLM_PLUGIN, else the package folder, else build/ of the checkout."""
+    env = os.environ.get("SLM_PLUGIN")
+    candidates = [Path(env)] if env else []
+    candidates += [Path(__file__).with_name("slmplugin.so"), REPO / "build" / "slmplugin.so"]
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise FileNotFoundError(
+        "slmplugin.so not found (looked in: %s); build it with 'make plugin' or set SLM_PLUGIN"
+        % ", ".join(str(c) for c in candidates))
+
+
+def plugin_dir():
+    """Entry point 'lammps.plugins': the wheel's lmp adds this folder to LAMMPS_PLUGIN_PATH."""
+    try:
+        return str(plugin_path().parent)
+    except FileNotFoundError:
+        return ""
+
+
+def mpi_libdir():
+    """Folder of the mpich wheel's libmpi.so.12, or None when mpich is not a wheel here."""
+    try:
+        from importlib import metadata
+        for f in metadata.files("mpich") or []:
+            if f.name == "libmpi.so.12":
+                return Path(f.locate()).parent
+    except Exception:
+        pass
+    return None
+
+
+_MPI_LOADED = False
+
+
+def preload_mpi():
+    """Load libmpi with RTLD_GLOBAL so that liblammps.so (and the plugin) resolve it."""
+    global _MPI_LOADED
+    if _MPI_LOADED:
+        return
+    d = mpi_libdir()
+    if d is not None:
+        ctypes.CDLL(str(d / "libmpi.so.12"), mode=ctypes.RTLD_GLOBAL)
+    _MPI_LOADED = True
+
+
+def lmp_env(env=None):
+    """Environment for running the lmp executable with the plugin auto-loaded."""
+    env = dict(os.environ if env is None else env)
+    env["LAMMPS_PLUGIN_PATH"] = os.pathsep.join(
+        p for p in [str(plugin_path().parent), env.get("LAMMPS_PLUGIN_PATH", "")] if p)
+    d = mpi_libdir()
+    if d is not None:
+        env["LD_LIBRARY_PATH"] = os.pathsep.join(
+            p for p in [str(d), env.get("LD_LIBRARY_PATH", "")] if p)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def check_plugin(lmp):
+    """Raise if any USER-SLM style is missing (a failed 'plugin load' is only logged)."""
+    missing = [f"{cat} {name}" for cat, names in STYLES.items() for name in names
+               if not lmp.has_style(cat, name)]
+    if missing:
+        raise RuntimeError("USER-SLM plugin not loaded, missing styles: " + ", ".join(missing))
+
+
+def lammps(cmdargs=None, **kwargs):
+    """A lammps.lammps instance with the USER-SLM plugin loaded and verified."""
+    preload_mpi()
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from lammps import lammps as _lammps
+    args = ["-log", "none", "-screen", "none"] if cmdargs is None else list(cmdargs)
+    lmp = _lammps(cmdargs=args, **kwargs)
+    if not all(lmp.has_style(c, n) for c, ns in STYLES.items() for n in ns):
+        lmp.command(f"plugin load {plugin_path()}")
+    check_plugin(lmp)
+    return lmp
+
+
+def state(lmp, fix_id="hub"):
+    """Per-atom thermal state of the hub fix as numpy arrays (local atoms, sorted by id)."""
+    import numpy as np
+    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+    arr = np.array(lmp.numpy.extract_fix(fix_id, LMP_STYLE_ATOM, LMP_TYPE_ARRAY), copy=True)
+    ids = np.array(lmp.numpy.extract_atom("id"), copy=True)
+    x = np.array(lmp.numpy.extract_atom("x"), copy=True)
+    order = np.argsort(ids)
+    return {"id": ids[order], "x": x[order], "H": arr[order, 0], "T": arr[order, 1],
+            "fl": arr[order, 2], "phase": arr[order, 3]}

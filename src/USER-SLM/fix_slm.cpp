@@ -1,0 +1,599 @@
+/* ----------------------------------------------------------------------
+   USER-SLM: hub fix "slm" (see fix_slm.h and doc/fix_slm.md)
+------------------------------------------------------------------------- */
+
+#include "fix_slm.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
+
+// a number for keyword kw of command ctx, or an error naming both
+double number(LAMMPS *lmp, const std::string &ctx, const char *kw, const char *arg)
+{
+  if (!arg) lmp->error->all(FLERR, "{}: keyword {} needs a value", ctx, kw);
+  if (!utils::is_double(arg))
+    lmp->error->all(FLERR, "{}: keyword {} expects a number, got '{}'", ctx, kw, arg);
+  const double v = std::stod(arg);
+  if (!std::isfinite(v)) lmp->error->all(FLERR, "{}: keyword {} value {} is not finite", ctx, kw, arg);
+  return v;
+}
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), state(nullptr), dHdt(nullptr), kappa(nullptr), tbuf(nullptr)
+{
+  if (!atom->rho_flag) error->all(FLERR, "Fix slm requires atom_style sph (per-atom rho)");
+
+  h = 0.0;
+  phase_threshold = 0.5;
+  initialized = 0;
+  restored = 0;
+  ghosts_stale = 1;
+  nmax_ghost = 0;
+  nmax_tbuf = 0;
+  mat.assign(atom->ntypes + 1, SLM::Material());
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (kw == "h") {
+      h = number(lmp, "Fix slm", "h", iarg + 1 < narg ? arg[iarg + 1] : nullptr);
+      if (h <= 0.0) error->all(FLERR, "Fix slm: keyword h value {} must be > 0", arg[iarg + 1]);
+      iarg += 2;
+    } else if (kw == "material") {
+      parse_material(iarg + 1, narg, arg, iarg);
+    } else if (kw == "temperature") {
+      if (iarg + 1 >= narg) error->all(FLERR, "Fix slm: keyword temperature needs a value");
+      tinit.parse(lmp, "Fix slm keyword temperature", arg[iarg + 1]);
+      if (tinit.kind == SLM::PerAtomValue::CONSTANT && tinit.value <= 0.0)
+        error->all(FLERR, "Fix slm: keyword temperature value {} must be > 0 K", arg[iarg + 1]);
+      iarg += 2;
+    } else if (kw == "phase_threshold") {
+      phase_threshold =
+          number(lmp, "Fix slm", "phase_threshold", iarg + 1 < narg ? arg[iarg + 1] : nullptr);
+      if (phase_threshold < 0.0 || phase_threshold >= 1.0)
+        error->all(FLERR, "Fix slm: keyword phase_threshold value {} must be in [0,1)",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Fix slm: unknown keyword '{}'", kw);
+    }
+  }
+
+  if (h == 0.0) error->all(FLERR, "Fix slm: keyword h (smoothing length) is required");
+  int nmat = 0;
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (mat[t].law != SLM::LAW_NONE) nmat++;
+  if (nmat == 0) error->all(FLERR, "Fix slm: at least one material keyword is required");
+  kernel.set(h, domain->dimension);
+
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 4;
+  global_freq = 1;
+  extscalar = 1;
+  extvector = -1;
+  extlist = new int[4]{1, 1, 0, 0};
+  peratom_flag = 1;
+  size_peratom_cols = NCOL;
+  peratom_freq = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+  create_attribute = 1;
+  comm_forward = NCOL;
+  comm_reverse = 1;
+  time_integrate = 1;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nmax; i++) set_arrays(i);
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixSLM::~FixSLM()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(state);
+  memory->destroy(dHdt);
+  memory->destroy(kappa);
+  memory->destroy(tbuf);
+  delete[] extlist;
+}
+
+/* ----------------------------------------------------------------------
+   material TYPES key value ... ; ends at the next top-level keyword
+------------------------------------------------------------------------- */
+
+void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
+{
+  if (iarg >= narg) error->all(FLERR, "Fix slm: keyword material needs atom types");
+  int lo, hi;
+  utils::bounds(FLERR, arg[iarg], 1, atom->ntypes, lo, hi, error);
+  const std::string ctx = fmt::format("Fix slm material {}", arg[iarg]);
+
+  SLM::Material m;
+  enum { DENSITY, TS, TL, LATENT, CS, CL, KS, KL, CP, K, NKEY };
+  const char *names[NKEY] = {"density",   "solidus",  "liquidus", "latent", "cp_solid",
+                             "cp_liquid", "k_solid",  "k_liquid", "cp",     "k"};
+  double val[NKEY];
+  bool set[NKEY] = {false};
+  int state_set = 0;
+
+  iarg++;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (kw == "h" || kw == "material" || kw == "temperature" || kw == "phase_threshold") break;
+    if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword {} needs a value", ctx, kw);
+    const char *v = arg[iarg + 1];
+    if (kw == "law") {
+      if (strcmp(v, "constant") == 0)
+        m.law = SLM::LAW_CONSTANT;
+      else if (strcmp(v, "mushy") == 0)
+        m.law = SLM::LAW_MUSHY;
+      else if (strcmp(v, "smooth") == 0)
+        m.law = SLM::LAW_SMOOTH;
+      else
+        error->all(FLERR, "{}: keyword law value '{}' is not constant, mushy or smooth", ctx, v);
+    } else if (kw == "state") {
+      if (strcmp(v, "solid") == 0)
+        m.state = 0;
+      else if (strcmp(v, "liquid") == 0)
+        m.state = 1;
+      else
+        error->all(FLERR, "{}: keyword state value '{}' is not solid or liquid", ctx, v);
+      state_set = 1;
+    } else {
+      int k = 0;
+      while (k < NKEY && kw != names[k]) k++;
+      if (k == NKEY) error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);
+      val[k] = number(lmp, ctx, names[k], v);
+      set[k] = true;
+      // all properties are strictly positive except the latent heat (>= 0)
+      if (k == LATENT ? val[k] < 0.0 : val[k] <= 0.0)
+        error->all(FLERR, "{}: keyword {} value {} must be {}", ctx, kw, v,
+                   k == LATENT ? ">= 0" : "> 0");
+    }
+    iarg += 2;
+  }
+  inext = iarg;
+
+  auto require = [&](int k) {
+    if (!set[k])
+      error->all(FLERR, "{}: keyword {} is required for law {}", ctx, names[k],
+                 m.law == SLM::LAW_CONSTANT ? "constant"
+                                            : (m.law == SLM::LAW_MUSHY ? "mushy" : "smooth"));
+  };
+  auto forbid = [&](int k) {
+    if (set[k])
+      error->all(FLERR, "{}: keyword {} does not apply to law {}", ctx, names[k],
+                 m.law == SLM::LAW_CONSTANT ? "constant" : "mushy/smooth");
+  };
+
+  if (m.law == SLM::LAW_NONE) error->all(FLERR, "{}: keyword law is required", ctx);
+  require(DENSITY);
+  m.rho0 = val[DENSITY];
+  if (m.law == SLM::LAW_CONSTANT) {
+    require(CP);
+    require(K);
+    for (int k : {TS, TL, LATENT, CS, CL, KS, KL}) forbid(k);
+    if (!state_set) error->all(FLERR, "{}: keyword state is required for law constant", ctx);
+    m.cs = val[CP];
+    m.ks = val[K];
+  } else {
+    for (int k : {TS, TL, LATENT, CS, CL, KS, KL}) require(k);
+    forbid(CP);
+    forbid(K);
+    if (state_set) error->all(FLERR, "{}: keyword state applies to law constant only", ctx);
+    m.Ts = val[TS];
+    m.Tl = val[TL];
+    if (!(m.Ts < m.Tl))
+      error->all(FLERR, "{}: solidus {} must be below liquidus {}", ctx, m.Ts, m.Tl);
+    m.latent = val[LATENT];
+    m.cs = val[CS];
+    m.cl = val[CL];
+    m.ks = val[KS];
+    m.kl = val[KL];
+  }
+  m.finalize();
+  for (int t = lo; t <= hi; t++) {
+    if (mat[t].law != SLM::LAW_NONE)
+      error->all(FLERR, "Fix slm: atom type {} has more than one material", t);
+    mat[t] = m;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixSLM::setmask()
+{
+  int mask = 0;
+  mask |= PRE_FORCE;
+  mask |= PRE_REVERSE;
+  mask |= FINAL_INTEGRATE;
+  return mask;
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixSLM *FixSLM::find(LAMMPS *lmp, const char *who)
+{
+  auto fixes = lmp->modify->get_fix_by_style("^slm$");
+  if (fixes.empty()) lmp->error->all(FLERR, "{} requires fix slm (the USER-SLM hub fix)", who);
+  if (fixes.size() > 1) lmp->error->all(FLERR, "{}: only one fix slm may be defined", who);
+  return dynamic_cast<FixSLM *>(fixes[0]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSLM::init()
+{
+  if (modify->get_fix_by_style("^slm$").size() > 1)
+    error->all(FLERR, "Fix slm: only one fix slm may be defined");
+  tinit.init(lmp, "Fix slm keyword temperature");
+  check_materials();
+}
+
+/* ----------------------------------------------------------------------
+   every atom of the group needs a material, and every atom of a material
+   type must be in the group (otherwise pair styles would see atoms
+   without thermal state)
+------------------------------------------------------------------------- */
+
+void FixSLM::check_materials()
+{
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int ntypes = atom->ntypes;
+  std::vector<int> nomat(ntypes + 1, 0), outside(ntypes + 1, 0);
+  for (int i = 0; i < nlocal; i++) {
+    const bool in = mask[i] & groupbit;
+    if (in && mat[type[i]].law == SLM::LAW_NONE) nomat[type[i]] = 1;
+    if (!in && mat[type[i]].law != SLM::LAW_NONE) outside[type[i]] = 1;
+  }
+  std::vector<int> all1(ntypes + 1), all2(ntypes + 1);
+  MPI_Allreduce(nomat.data(), all1.data(), ntypes + 1, MPI_INT, MPI_MAX, world);
+  MPI_Allreduce(outside.data(), all2.data(), ntypes + 1, MPI_INT, MPI_MAX, world);
+  for (int t = 1; t <= ntypes; t++) {
+    if (all1[t])
+      error->all(FLERR, "Fix slm: atoms of type {} are in group {} but type {} has no material",
+                 t, group->names[igroup], t);
+    if (all2[t])
+      error->all(FLERR, "Fix slm: type {} has a material but some of its atoms are not in group {}",
+                 t, group->names[igroup]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   atoms without a thermal state (new, or reset by fix_modify) get the
+   initial temperature and the reference density
+------------------------------------------------------------------------- */
+
+void FixSLM::apply_initial_state()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  double *rho = atom->rho;
+
+  int need = 0;
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && std::isnan(state[i][COL_H])) need = 1;
+  int anyneed;
+  MPI_Allreduce(&need, &anyneed, 1, MPI_INT, MPI_MAX, world);
+  if (!anyneed) return;
+  if (!tinit.defined())
+    error->all(FLERR, "Fix slm: atoms have no temperature; keyword temperature is required");
+
+  if (nmax_tbuf < atom->nmax) {
+    nmax_tbuf = atom->nmax;
+    memory->destroy(tbuf);
+    memory->create(tbuf, nmax_tbuf, "slm:tbuf");
+  }
+  tinit.evaluate(lmp, tbuf);
+
+  int bad = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit) || !std::isnan(state[i][COL_H])) continue;
+    if (!(tbuf[i] > 0.0) || !std::isfinite(tbuf[i])) bad = 1;
+    set_temperature(i, tbuf[i]);
+    rho[i] = mat[type[i]].rho0;
+  }
+  int anybad;
+  MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
+  if (anybad)
+    error->all(FLERR, "Fix slm: keyword temperature {} gives a non-positive or non-finite value",
+               tinit.text);
+  initialized = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSLM::set_temperature(int i, double T)
+{
+  const SLM::Material &m = mat[atom->type[i]];
+  state[i][COL_T] = T;
+  state[i][COL_H] = m.enthalpy(T);
+  state[i][COL_FL] = m.liquid_fraction(state[i][COL_H]);
+  state[i][COL_PHASE] = state[i][COL_FL] > phase_threshold ? 1.0 : 0.0;
+  ghosts_stale = 1;
+}
+
+void FixSLM::set_enthalpy(int i, double H)
+{
+  state[i][COL_H] = H;
+  update_derived(i);
+  ghosts_stale = 1;
+}
+
+void FixSLM::update_derived(int i)
+{
+  const SLM::Material &m = mat[atom->type[i]];
+  const double H = state[i][COL_H];
+  state[i][COL_T] = m.temperature(H);
+  state[i][COL_FL] = m.liquid_fraction(H);
+  state[i][COL_PHASE] = state[i][COL_FL] > phase_threshold ? 1.0 : 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSLM::setup_pre_force(int vflag)
+{
+  apply_initial_state();
+  ghosts_stale = 1;
+  pre_force(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   zero the rates of owned and ghost atoms before the pair styles add to
+   them; ghosts are new after reneighboring, so their state is stale
+------------------------------------------------------------------------- */
+
+void FixSLM::pre_force(int)
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (neighbor->ago == 0) ghosts_stale = 1;
+  memset(dHdt, 0, sizeof(double) * nall);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSLM::ensure_ghosts()
+{
+  if (ghosts_stale) {
+    comm->forward_comm(this);
+    ghosts_stale = 0;
+  }
+  const int nall = atom->nlocal + atom->nghost;
+  const int *type = atom->type;
+  for (int i = 0; i < nall; i++) {
+    const SLM::Material &m = mat[type[i]];
+    kappa[i] = m.law == SLM::LAW_NONE ? 0.0 : m.conductivity(state[i][COL_T]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSLM::setup_pre_reverse(int eflag, int vflag)
+{
+  pre_reverse(eflag, vflag);
+}
+
+void FixSLM::pre_reverse(int, int)
+{
+  if (force->newton_pair) comm->reverse_comm(this);
+}
+
+/* ----------------------------------------------------------------------
+   explicit enthalpy update, then T, f_L and phase from H (SPEC 2.6)
+------------------------------------------------------------------------- */
+
+void FixSLM::final_integrate()
+{
+  const double dt = update->dt;
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  int bad = -1;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    state[i][COL_H] += dt * dHdt[i];
+    if (!std::isfinite(state[i][COL_H])) bad = i;
+    update_derived(i);
+  }
+  if (bad >= 0)
+    error->one(FLERR, "Fix slm: non-finite enthalpy of atom {} at step {}", atom->tag[bad],
+               update->ntimestep);
+  ghosts_stale = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixSLM::compute_scalar()
+{
+  return compute_vector(0);
+}
+
+double FixSLM::compute_vector(int n)
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  const double *mass = atom->mass;
+  double local[4] = {0.0, 0.0, std::numeric_limits<double>::max(),
+                     -std::numeric_limits<double>::max()};
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double m = mass[type[i]];
+    local[0] += m * state[i][COL_H];
+    if (state[i][COL_PHASE] > 0.5) local[1] += m;
+    local[2] = std::min(local[2], state[i][COL_T]);
+    local[3] = std::max(local[3], state[i][COL_T]);
+  }
+  double out;
+  if (n <= 1)
+    MPI_Allreduce(&local[n], &out, 1, MPI_DOUBLE, MPI_SUM, world);
+  else if (n == 2)
+    MPI_Allreduce(&local[2], &out, 1, MPI_DOUBLE, MPI_MIN, world);
+  else
+    MPI_Allreduce(&local[3], &out, 1, MPI_DOUBLE, MPI_MAX, world);
+  return out;
+}
+
+/* ----------------------------------------------------------------------
+   fix_modify ID temperature VALUE|v_name : re-initialise the temperature
+   of all atoms of the group at the next setup
+------------------------------------------------------------------------- */
+
+int FixSLM::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "temperature") == 0) {
+    if (narg < 2) error->all(FLERR, "Fix_modify {} temperature: needs a value", id);
+    tinit.parse(lmp, fmt::format("Fix_modify {} temperature", id), arg[1]);
+    if (tinit.kind == SLM::PerAtomValue::CONSTANT && tinit.value <= 0.0)
+      error->all(FLERR, "Fix_modify {} temperature: value {} must be > 0 K", id, arg[1]);
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) state[i][COL_H] = NaN;
+    return 2;
+  }
+  return 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSLM::grow_arrays(int nmax)
+{
+  memory->grow(state, nmax, NCOL, "slm:state");
+  memory->grow(dHdt, nmax, "slm:dHdt");
+  memory->grow(kappa, nmax, "slm:kappa");
+  array_atom = state;
+}
+
+void FixSLM::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < NCOL; k++) state[j][k] = state[i][k];
+}
+
+void FixSLM::set_arrays(int i)
+{
+  state[i][COL_H] = state[i][COL_T] = state[i][COL_FL] = NaN;
+  state[i][COL_PHASE] = 0.0;
+}
+
+int FixSLM::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < NCOL; k++) buf[k] = state[i][k];
+  return NCOL;
+}
+
+int FixSLM::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < NCOL; k++) state[nlocal][k] = buf[k];
+  return NCOL;
+}
+
+int FixSLM::pack_restart(int i, double *buf)
+{
+  buf[0] = NCOL + 1;
+  for (int k = 0; k < NCOL; k++) buf[k + 1] = state[i][k];
+  return NCOL + 1;
+}
+
+void FixSLM::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < NCOL; k++) state[nlocal][k] = extra[nlocal][m++];
+  restored = 1;
+}
+
+int FixSLM::size_restart(int)
+{
+  return NCOL + 1;
+}
+
+int FixSLM::maxsize_restart()
+{
+  return NCOL + 1;
+}
+
+void FixSLM::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    double list[2] = {static_cast<double>(initialized), phase_threshold};
+    int size = 2 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 2, fp);
+  }
+}
+
+void FixSLM::restart(char *buf)
+{
+  auto list = reinterpret_cast<double *>(buf);
+  initialized = static_cast<int>(list[0]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixSLM::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const double *s = state[list[i]];
+    for (int k = 0; k < NCOL; k++) buf[m++] = s[k];
+  }
+  return m;
+}
+
+void FixSLM::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  const int last = first + n;
+  for (int i = first; i < last; i++)
+    for (int k = 0; k < NCOL; k++) state[i][k] = buf[m++];
+}
+
+int FixSLM::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  const int last = first + n;
+  for (int i = first; i < last; i++) buf[m++] = dHdt[i];
+  return m;
+}
+
+void FixSLM::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  for (int i = 0; i < n; i++) dHdt[list[i]] += buf[i];
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixSLM::memory_usage()
+{
+  return static_cast<double>(atom->nmax) * (NCOL + 2) * sizeof(double);
+}

@@ -1,0 +1,91 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SLM: hub fix "slm".  Owns the materials, the per-atom thermal state
+   (specific enthalpy H, temperature T, liquid fraction, phase), its
+   communication, exchange and restart, and the explicit enthalpy update.
+   Satellite styles (pair slm/conduction, fix slm/temperature, ...) find it
+   with FixSLM::find() and read or write its arrays.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_FIX_SLM_H
+#define LMP_FIX_SLM_H
+
+#include "fix.h"
+#include "slm_kernel.h"
+#include "slm_material.h"
+#include "slm_value.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixSLM : public Fix {
+ public:
+  // columns of the per-atom array (also f_ID[1..4] in dumps, 1-based)
+  enum { COL_H = 0, COL_T, COL_FL, COL_PHASE, NCOL };
+
+  FixSLM(class LAMMPS *, int, char **);
+  ~FixSLM() override;
+  int setmask() override;
+  void init() override;
+  void setup_pre_force(int) override;
+  void pre_force(int) override;
+  void setup_pre_reverse(int, int) override;
+  void pre_reverse(int, int) override;
+  void final_integrate() override;
+  void reset_dt() override {}
+
+  double compute_scalar() override;
+  double compute_vector(int) override;
+  int modify_param(int, char **) override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+  double memory_usage() override;
+
+  // --- interface for satellite styles ---
+  static FixSLM *find(class LAMMPS *, const char *who);
+  void ensure_ghosts();    // forward T (and derived chi) to ghosts if stale
+  void set_temperature(int i, double T);
+  void set_enthalpy(int i, double H);
+  const SLM::Material &material(int itype) const { return mat[itype]; }
+  bool has_material(int itype) const { return mat[itype].law != SLM::LAW_NONE; }
+
+  double h;                   // smoothing length (kernel support 2h)
+  SLM::CubicSpline kernel;
+  double **state;             // per-atom H, T, f_L, phase
+  double *dHdt;               // per-atom enthalpy rate (J/(kg s)), owned + ghost
+  double *kappa;              // per-atom conductivity chi(T), owned + ghost
+  double phase_threshold;
+
+ private:
+  std::vector<SLM::Material> mat;    // indexed by atom type, 1..ntypes
+  SLM::PerAtomValue tinit;           // initial temperature
+  int initialized;                   // initial state applied (or restored)
+  int restored;                      // per-atom state came from a restart file
+  int ghosts_stale;
+  int nmax_ghost;
+  double *tbuf;
+  int nmax_tbuf;
+
+  void parse_material(int, int, char **, int &);
+  void update_derived(int i);
+  void apply_initial_state();
+  void check_materials();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

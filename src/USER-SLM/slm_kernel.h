@@ -1,0 +1,65 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SLM: SPH model of selective laser melting for LAMMPS.
+   Cubic spline (M4) kernel with support 2h, shared by every style and the
+   unit tests, so the kernel exists in exactly one place.
+------------------------------------------------------------------------- */
+
+#ifndef SLM_KERNEL_H
+#define SLM_KERNEL_H
+
+#include <cmath>
+
+namespace SLM {
+
+class CubicSpline {
+ public:
+  CubicSpline() = default;
+  CubicSpline(double h, int dim) { set(h, dim); }
+
+  void set(double h_in, int dim)
+  {
+    h = h_in;
+    inv_h = 1.0 / h;
+    double sigma;
+    if (dim == 3)
+      sigma = 1.0 / M_PI;
+    else if (dim == 2)
+      sigma = 10.0 / (7.0 * M_PI);
+    else
+      sigma = 2.0 / 3.0;
+    norm = sigma * std::pow(inv_h, dim);
+    dnorm = norm * inv_h;
+  }
+
+  double support() const { return 2.0 * h; }
+
+  // W(r)
+  double w(double r) const
+  {
+    const double q = r * inv_h;
+    if (q < 1.0) return norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+    if (q < 2.0) {
+      const double s = 2.0 - q;
+      return norm * 0.25 * s * s * s;
+    }
+    return 0.0;
+  }
+
+  // dW/dr (<= 0); grad_i W_ij = dwdr * r_ij / r
+  double dwdr(double r) const
+  {
+    const double q = r * inv_h;
+    if (q < 1.0) return dnorm * q * (-3.0 + 2.25 * q);
+    if (q < 2.0) {
+      const double s = 2.0 - q;
+      return -0.75 * dnorm * s * s;
+    }
+    return 0.0;
+  }
+
+  double h = 1.0, inv_h = 1.0, norm = 0.0, dnorm = 0.0;
+};
+
+}    // namespace SLM
+
+#endif

@@ -1,0 +1,139 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SLM: per-type material with temperature-dependent properties.
+   One place for c_p(T), chi(T), H(T), T(H) and the liquid fraction.
+
+   Laws (SPEC 1, 3.1):
+     constant : c_p = cp, chi = k, no phase change (state fixed solid or liquid)
+     mushy    : step functions c_S | (c_S+c_L)/2 + L/(T_L-T_S) | c_L
+     smooth   : c_S | (c_S+c_L)/2 + (3L/(4d^3))(d^2-(T-T_m)^2) | c_L,
+                T_m = (T_S+T_L)/2, d = (T_L-T_S)/2 (parabolic smoothed delta)
+   chi follows chi_S | (chi_S+chi_L)/2 | chi_L over [T_S, T_L] for both
+   phase-change laws.
+   H(T) = int_0^T c_p dT, so H is continuous and strictly increasing and the
+   inversion T(H) is exact to round-off (closed form per piece; the cubic
+   piece of the smooth law is solved by safeguarded Newton to machine
+   precision).
+------------------------------------------------------------------------- */
+
+#ifndef SLM_MATERIAL_H
+#define SLM_MATERIAL_H
+
+#include <cmath>
+
+namespace SLM {
+
+enum Law { LAW_NONE = 0, LAW_CONSTANT, LAW_MUSHY, LAW_SMOOTH };
+
+struct Material {
+  int law = LAW_NONE;
+  double rho0 = 0.0;          // reference density (kg/m^3)
+  double Ts = 0.0, Tl = 0.0;  // solidus, liquidus (K)
+  double latent = 0.0;        // latent heat (J/kg)
+  double cs = 0.0, cl = 0.0;  // heat capacity solid/liquid (J/(kg K))
+  double ks = 0.0, kl = 0.0;  // conductivity solid/liquid (W/(m K))
+  int state = 0;              // constant law only: 0 solid, 1 liquid
+
+  // derived by finalize()
+  double Hs = 0.0, Hl = 0.0;  // H(T_S), H(T_L)
+  double cm = 0.0;            // mean heat capacity in the mushy zone
+  double km = 0.0;            // mean conductivity in the mushy zone
+  double Tm = 0.0, d = 0.0, a = 0.0;    // smooth law: centre, half width, 3L/(4d^3)
+  double slope = 0.0;         // mushy law: c_p inside the zone
+
+  void finalize()
+  {
+    if (law == LAW_CONSTANT) {
+      cl = cs;
+      kl = ks;
+      km = ks;
+      return;
+    }
+    cm = 0.5 * (cs + cl);
+    km = 0.5 * (ks + kl);
+    Hs = cs * Ts;
+    if (law == LAW_MUSHY) {
+      slope = cm + latent / (Tl - Ts);
+      Hl = Hs + slope * (Tl - Ts);
+    } else {
+      Tm = 0.5 * (Ts + Tl);
+      d = 0.5 * (Tl - Ts);
+      a = 3.0 * latent / (4.0 * d * d * d);
+      Hl = Hs + cm * (Tl - Ts) + latent;
+    }
+  }
+
+  bool has_phase_change() const { return law == LAW_MUSHY || law == LAW_SMOOTH; }
+
+  // smooth law: H - Hs inside the zone as a function of u = T - Ts
+  double smooth_zone(double T) const
+  {
+    const double u = T - Ts;
+    const double v = T - Tm;
+    return cm * u + a * (d * d * u - (v * v * v + d * d * d) / 3.0);
+  }
+
+  double enthalpy(double T) const
+  {
+    if (law == LAW_CONSTANT) return cs * T;
+    if (T <= Ts) return cs * T;
+    if (T >= Tl) return Hl + cl * (T - Tl);
+    if (law == LAW_MUSHY) return Hs + slope * (T - Ts);
+    return Hs + smooth_zone(T);
+  }
+
+  double heat_capacity(double T) const
+  {
+    if (law == LAW_CONSTANT) return cs;
+    if (T <= Ts) return cs;
+    if (T >= Tl) return cl;
+    if (law == LAW_MUSHY) return slope;
+    const double v = T - Tm;
+    return cm + a * (d * d - v * v);
+  }
+
+  double temperature(double H) const
+  {
+    if (law == LAW_CONSTANT) return H / cs;
+    if (H <= Hs) return H / cs;
+    if (H >= Hl) return Tl + (H - Hl) / cl;
+    if (law == LAW_MUSHY) return Ts + (H - Hs) / slope;
+
+    // smooth law: g(T) = smooth_zone(T) - (H - Hs) is increasing on [Ts, Tl]
+    const double target = H - Hs;
+    double lo = Ts, hi = Tl;
+    double T = Ts + (Tl - Ts) * target / (Hl - Hs);
+    for (int iter = 0; iter < 200; iter++) {
+      const double g = smooth_zone(T) - target;
+      if (g > 0.0)
+        hi = T;
+      else
+        lo = T;
+      double Tn = T - g / heat_capacity(T);
+      if (!(Tn > lo && Tn < hi)) Tn = 0.5 * (lo + hi);
+      const double step = std::fabs(Tn - T);
+      T = Tn;
+      if (step <= 4.0e-16 * std::fabs(T) || hi - lo <= 4.0e-16 * std::fabs(T)) break;
+    }
+    return T;
+  }
+
+  double conductivity(double T) const
+  {
+    if (law == LAW_CONSTANT) return ks;
+    if (T < Ts) return ks;
+    if (T > Tl) return kl;
+    return km;
+  }
+
+  double liquid_fraction(double H) const
+  {
+    if (law == LAW_CONSTANT) return state ? 1.0 : 0.0;
+    if (H <= Hs) return 0.0;
+    if (H >= Hl) return 1.0;
+    return (H - Hs) / (Hl - Hs);
+  }
+};
+
+}    // namespace SLM
+
+#endif

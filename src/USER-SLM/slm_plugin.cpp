@@ -1,0 +1,54 @@
+/* ----------------------------------------------------------------------
+   USER-SLM: the one registration file.  Every style of the package is
+   registered here; the version string is taken from the host LAMMPS so the
+   loader accepts the plugin (it was built against that version's headers).
+------------------------------------------------------------------------- */
+
+#include "lammps.h"
+#include "slm_plugin_api.h"
+
+#include "fix_slm.h"
+#include "fix_slm_temperature.h"
+#include "pair_slm_conduction.h"
+
+using namespace LAMMPS_NS;
+
+namespace {
+template <class T> void *pair_creator(LAMMPS *lmp)
+{
+  return new T(lmp);
+}
+template <class T> void *fix_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new T(lmp, argc, argv);
+}
+}    // namespace
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  auto reg = (lammpsplugin_regfunc) regfunc;
+  const char *version = static_cast<LAMMPS *>(lmp)->version;
+  const char *author = "USER-SLM developers";
+  lammpsplugin_t plugin;
+  plugin.version = version;
+  plugin.author = author;
+  plugin.handle = handle;
+
+  plugin.style = "fix";
+  plugin.name = "slm";
+  plugin.info = "USER-SLM hub: materials, enthalpy, phase " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLM>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "slm/temperature";
+  plugin.info = "USER-SLM Dirichlet temperature " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMTemperature>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "pair";
+  plugin.name = "slm/conduction";
+  plugin.info = "USER-SLM Cleary-Monaghan heat conduction " SLM_VERSION;
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &pair_creator<PairSLMConduction>;
+  (*reg)(&plugin, lmp);
+}
