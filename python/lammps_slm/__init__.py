@@ -102,9 +102,10 @@ def state(lmp, fix_id="hub"):
     """Per-atom thermal state of the hub fix as numpy arrays (local atoms, sorted by id)."""
     import numpy as np
     from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
-    arr = np.array(lmp.numpy.extract_fix(fix_id, LMP_STYLE_ATOM, LMP_TYPE_ARRAY), copy=True)
-    ids = np.array(lmp.numpy.extract_atom("id"), copy=True)
-    x = np.array(lmp.numpy.extract_atom("x"), copy=True)
+    n = lmp.extract_global("nlocal")
+    arr = np.array(lmp.numpy.extract_fix(fix_id, LMP_STYLE_ATOM, LMP_TYPE_ARRAY)[:n], copy=True)
+    ids = np.array(lmp.numpy.extract_atom("id")[:n], copy=True)
+    x = np.array(lmp.numpy.extract_atom("x")[:n], copy=True)
     order = np.argsort(ids)
     return {"id": ids[order], "x": x[order], "H": arr[order, 0], "T": arr[order, 1],
             "fl": arr[order, 2], "phase": arr[order, 3]}

@@ -41,7 +41,7 @@ double number(LAMMPS *lmp, const std::string &ctx, const char *kw, const char *a
 /* ---------------------------------------------------------------------- */
 
 FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), state(nullptr), dHdt(nullptr), kappa(nullptr), tbuf(nullptr)
+    Fix(lmp, narg, arg), state(nullptr), dHdt(nullptr), tk(nullptr), tbuf(nullptr)
 {
   if (!atom->rho_flag) error->all(FLERR, "Fix slm requires atom_style sph (per-atom rho)");
 
@@ -119,7 +119,7 @@ FixSLM::~FixSLM()
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(state);
   memory->destroy(dHdt);
-  memory->destroy(kappa);
+  memory->destroy(tk);
   memory->destroy(tbuf);
   delete[] extlist;
 }
@@ -390,9 +390,17 @@ void FixSLM::ensure_ghosts()
   }
   const int nall = atom->nlocal + atom->nghost;
   const int *type = atom->type;
+  const double *mass = atom->mass;
+  const double *rho = atom->rho;
   for (int i = 0; i < nall; i++) {
     const SLM::Material &m = mat[type[i]];
-    kappa[i] = m.law == SLM::LAW_NONE ? 0.0 : m.conductivity(state[i][COL_T]);
+    double *row = tk[i];
+    // atoms without material get chi = 0 and a finite T, so they exchange nothing
+    const bool none = m.law == SLM::LAW_NONE;
+    row[TK_T] = none ? 0.0 : state[i][COL_T];
+    row[TK_K] = none ? 0.0 : m.conductivity(state[i][COL_T]);
+    row[TK_VOL] = mass[type[i]] / rho[i];
+    row[TK_IRHO] = 1.0 / rho[i];
   }
 }
 
@@ -488,7 +496,7 @@ void FixSLM::grow_arrays(int nmax)
 {
   memory->grow(state, nmax, NCOL, "slm:state");
   memory->grow(dHdt, nmax, "slm:dHdt");
-  memory->grow(kappa, nmax, "slm:kappa");
+  memory->grow(tk, nmax, NTK, "slm:tk");
   array_atom = state;
 }
 
@@ -595,5 +603,5 @@ void FixSLM::unpack_reverse_comm(int n, int *list, double *buf)
 
 double FixSLM::memory_usage()
 {
-  return static_cast<double>(atom->nmax) * (NCOL + 2) * sizeof(double);
+  return static_cast<double>(atom->nmax) * (NCOL + NTK + 1) * sizeof(double);
 }

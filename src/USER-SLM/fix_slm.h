@@ -67,7 +67,10 @@ class FixSLM : public Fix {
   SLM::CubicSpline kernel;
   double **state;             // per-atom H, T, f_L, phase
   double *dHdt;               // per-atom enthalpy rate (J/(kg s)), owned + ghost
-  double *kappa;              // per-atom conductivity chi(T), owned + ghost
+  // per-atom conduction data, owned + ghost, refreshed by ensure_ghosts():
+  // T, chi(T), volume m/rho, 1/rho (one row per atom for the pair loop)
+  enum { TK_T = 0, TK_K, TK_VOL, TK_IRHO, NTK };
+  double **tk;
   double phase_threshold;
 
  private:

@@ -101,23 +101,16 @@ double FixSLMTemperature::apply()
   const int *type = atom->type;
   const double *mass = atom->mass;
   double local = 0.0;
-  int bad = 0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double T = tbuf[i];
-    if (!(T > 0.0) || !std::isfinite(T)) {
-      bad = 1;
-      continue;
-    }
+    if (!(T > 0.0) || !std::isfinite(T))
+      error->one(FLERR, "Fix slm/temperature {}: {} gives temperature {} for atom {}", id,
+                 target.text, T, atom->tag[i]);
     const double Hold = hub->state[i][FixSLM::COL_H];
     hub->set_temperature(i, T);
     if (!std::isnan(Hold)) local += mass[type[i]] * (hub->state[i][FixSLM::COL_H] - Hold);
   }
-  int anybad;
-  MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
-  if (anybad)
-    error->all(FLERR, "Fix slm/temperature {}: {} gives a non-positive or non-finite temperature",
-               id, target.text);
   double dE;
   MPI_Allreduce(&local, &dE, 1, MPI_DOUBLE, MPI_SUM, world);
   return dE;

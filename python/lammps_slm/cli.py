@@ -1,0 +1,150 @@
+"""The 'slm' command: verify, bench, demo, run, plugin-path."""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+
+def _progress_printer(total_hint=None):
+    """Prints thermo lines of a running deck as a one-line progress display."""
+    state = {"t0": time.time()}
+
+    def show(line):
+        s = line.split()
+        if s and s[0].isdigit() and len(s) > 1:
+            el = time.time() - state["t0"]
+            msg = f"\r  step {s[0]:>9}  t = {s[1]:>10}  ({el:6.1f} s)"
+            sys.stderr.write(msg)
+            sys.stderr.flush()
+        elif line.startswith("Loop time"):
+            sys.stderr.write("\n")
+    return show
+
+
+def cmd_verify(a):
+    from .cases import CASES
+    if a.list or not a.case:
+        for name, mod in CASES.items():
+            print(f"{name:20s} {mod.DESCRIPTION}  (resolutions: {', '.join(mod.RESOLUTIONS)})")
+        return 0
+    if a.case not in CASES:
+        print(f"slm verify: unknown case '{a.case}'; slm verify --list shows them", file=sys.stderr)
+        return 2
+    mod = CASES[a.case]
+    if a.resolution not in mod.RESOLUTIONS:
+        print(f"slm verify {a.case}: unknown resolution '{a.resolution}'", file=sys.stderr)
+        return 2
+    out = Path(a.out or f"verify_{a.case}_{a.resolution}")
+    print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}  (output in {out})")
+    res = mod.run(resolution=a.resolution, np_ranks=a.np, outdir=out,
+                  progress=None if a.quiet else _progress_printer())
+    print(summary(res))
+    if a.json:
+        Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
+        print(f"metrics written to {a.json}")
+    return 0 if res["passed"] else 1
+
+
+def summary(res):
+    lines = [f"case {res['case']} ({res['resolution']}): {'PASSED' if res['passed'] else 'FAILED'}"]
+    for k, v in res["metrics"].items():
+        lines.append(f"  {k:32s} {v:.6g}" if isinstance(v, float) else f"  {k:32s} {v}")
+    lines.append("  criteria:")
+    for k, c in res["criteria"].items():
+        bound = f"<= {c['max']:.3g}" if "max" in c else f">= {c['min']:.3g}"
+        lines.append(f"    {k:30s} {c['value']:.4g} {bound}  {'ok' if c['passed'] else 'FAIL'}")
+    for k, f in res.get("files", {}).items():
+        lines.append(f"  {k}: {f}")
+    return "\n".join(lines)
+
+
+def cmd_bench(a):
+    from . import bench
+    if a.name not in bench.BENCHMARKS:
+        print(f"slm bench: unknown benchmark '{a.name}' (have: {', '.join(bench.BENCHMARKS)})",
+              file=sys.stderr)
+        return 2
+    ranks = tuple(int(r) for r in a.np.split(","))
+    res = bench.BENCHMARKS[a.name](n=a.n, steps=a.steps, ranks=ranks, reps=a.reps,
+                                   outdir=a.out or f"bench_{a.name}")
+    print(bench.table(res))
+    if a.json:
+        bench.write_json(res, a.json)
+        print(f"results written to {a.json}")
+    return 0
+
+
+def cmd_demo(a):
+    """The main job of 'make demo': the Stefan case at CI resolution on 2 ranks."""
+    from .cases import stefan
+    out = Path(a.out)
+    print("USER-SLM demo: two-phase Stefan problem (SPEC 3.1), CI resolution, 2 MPI ranks")
+    res = stefan.run(resolution="ci", np_ranks=a.np, outdir=out, progress=_progress_printer())
+    print(summary(res))
+    (out / "stefan.json").write_text(json.dumps(res, indent=2) + "\n")
+    print(f"plot: {res['files']['plot']}")
+    return 0 if res["passed"] else 1
+
+
+def cmd_run(a):
+    from .run import run_deck
+    variables = dict(v.split("=", 1) for v in a.var)
+    wall, log = run_deck(Path(a.deck).resolve(), variables, np=a.np, cwd=a.out or ".",
+                         progress=lambda line: sys.stdout.write(line))
+    print(f"wall time {wall:.1f} s, log {log}")
+    return 0
+
+
+def cmd_plugin_path(a):
+    from . import plugin_path
+    print(plugin_path())
+    return 0
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="slm", description="USER-SLM: SPH laser melting in LAMMPS")
+    sub = p.add_subparsers(dest="cmd", required=True)
+
+    v = sub.add_parser("verify", help="run a verification case and report its metrics")
+    v.add_argument("case", nargs="?")
+    v.add_argument("--list", action="store_true", help="list the cases")
+    v.add_argument("--resolution", default="ci", help="ci (default) or paper")
+    v.add_argument("--np", type=int, default=2, help="MPI ranks (default 2)")
+    v.add_argument("--json", help="write metrics, references and verdict to this file")
+    v.add_argument("--out", help="output folder")
+    v.add_argument("--quiet", action="store_true")
+    v.set_defaults(func=cmd_verify)
+
+    b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")
+    b.add_argument("name", help="conduction")
+    b.add_argument("--np", default="1,2", help="comma-separated rank counts (default 1,2)")
+    b.add_argument("--n", type=int, default=40, help="lattice points per side (default 40)")
+    b.add_argument("--steps", type=int, default=200)
+    b.add_argument("--reps", type=int, default=3)
+    b.add_argument("--json")
+    b.add_argument("--out")
+    b.set_defaults(func=cmd_bench)
+
+    d = sub.add_parser("demo", help="the main example (what 'make demo' runs)")
+    d.add_argument("--np", type=int, default=2)
+    d.add_argument("--out", default="out/demo")
+    d.set_defaults(func=cmd_demo)
+
+    r = sub.add_parser("run", help="run a deck with the plugin loaded")
+    r.add_argument("deck")
+    r.add_argument("--np", type=int, default=1)
+    r.add_argument("--var", action="append", default=[], metavar="NAME=VALUE")
+    r.add_argument("--out")
+    r.set_defaults(func=cmd_run)
+
+    pp = sub.add_parser("plugin-path", help="print the path of slmplugin.so")
+    pp.set_defaults(func=cmd_plugin_path)
+
+    a = p.parse_args(argv)
+    return a.func(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

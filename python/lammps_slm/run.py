@@ -1,0 +1,133 @@
+"""Running LAMMPS decks with the USER-SLM plugin, in a subprocess (with MPI)."""
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import lmp_env
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def _bin(name, env_var):
+    """An executable: $env_var, else next to this Python (the venv), else on PATH."""
+    if os.environ.get(env_var):
+        return os.environ[env_var]
+    here = Path(sys.executable).parent / name
+    if here.exists():
+        return str(here)
+    found = shutil.which(name)
+    if not found:
+        raise FileNotFoundError(f"{name} not found; set {env_var}")
+    return found
+
+
+def lmp_command(np=1):
+    """Command prefix that runs lmp on np ranks (SLM_LMP / SLM_MPIRUN override)."""
+    lmp = _bin("lmp", "SLM_LMP")
+    if np <= 1:
+        return [lmp]
+    mpirun = _bin("mpirun", "SLM_MPIRUN")
+    extra = os.environ.get("SLM_MPIRUN_ARGS", "").split()
+    return [mpirun, "-np", str(np)] + extra + [lmp]
+
+
+class LammpsError(RuntimeError):
+    pass
+
+
+def run_deck(deck, variables=None, np=1, cwd=None, log="log.lammps", progress=None,
+             timeout=None):
+    """Run a deck; returns (wall seconds, log path). Raises LammpsError with the log tail.
+
+    progress: callable(line) fed with every output line (for a progress display).
+    """
+    cwd = Path(cwd or ".")
+    cwd.mkdir(parents=True, exist_ok=True)
+    cmd = lmp_command(np) + ["-in", str(deck), "-log", str(log), "-echo", "none"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", str(k), str(v)]
+    t0 = time.time()
+    proc = subprocess.Popen(cmd, cwd=cwd, env=lmp_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if len(lines) > 400:
+            del lines[:200]
+        if progress:
+            progress(line)
+    rc = proc.wait(timeout=timeout)
+    wall = time.time() - t0
+    text = "".join(lines)
+    if rc != 0 or "ERROR" in text:
+        hint = ""
+        if "Unrecognized" in text and "slm" in text:
+            hint = "(the USER-SLM plugin did not load: is slmplugin.so built?)\n"
+        raise LammpsError(f"LAMMPS failed (exit {rc}): {' '.join(cmd)}\n{hint}"
+                          + "".join(lines[-40:]))
+    return wall, cwd / log
+
+
+def read_dump(path):
+    """Frames of a 'dump custom' text file: list of (timestep, {column: numpy array})."""
+    import numpy as np
+    frames = []
+    with open(path) as f:
+        while True:
+            line = f.readline()
+            if not line:
+                break
+            if not line.startswith("ITEM: TIMESTEP"):
+                continue
+            step = int(f.readline())
+            f.readline()
+            n = int(f.readline())
+            for _ in range(4):
+                f.readline()
+            cols = f.readline().split()[2:]
+            data = np.loadtxt([f.readline() for _ in range(n)], ndmin=2)
+            frames.append((step, {c: data[:, k] for k, c in enumerate(cols)}))
+    return frames
+
+
+def read_thermo(log):
+    """Thermo rows of the last run in a log file: {column: numpy array}."""
+    import numpy as np
+    header, rows = None, []
+    with open(log) as f:
+        for line in f:
+            s = line.split()
+            if s and s[0] == "Step":
+                header, rows = s, []
+            elif header and s and s[0] == "Loop":
+                break
+            elif header and len(s) == len(header):
+                try:
+                    rows.append([float(v) for v in s])
+                except ValueError:
+                    pass
+    if header is None:
+        raise LammpsError(f"no thermo output in {log}")
+    data = np.array(rows)
+    return {c: data[:, k] for k, c in enumerate(header)}
+
+
+def read_timing(log):
+    """The MPI task timing breakdown of the last run: {section: avg seconds}, plus 'loop'."""
+    out = {}
+    with open(log) as f:
+        lines = f.readlines()
+    for line in lines:
+        if line.startswith("Loop time of"):
+            out = {"loop": float(line.split()[3])}
+        s = [p.strip() for p in line.split("|")]
+        if len(s) >= 3 and s[0] in ("Pair", "Neigh", "Comm", "Output", "Modify", "Other"):
+            try:
+                out[s[0].lower()] = float(s[2])
+            except ValueError:
+                pass
+    return out

@@ -1,0 +1,69 @@
+"""Shared helpers for the USER-SLM tests.
+
+Decks run either in-process through the lammps Python module (lammps_slm.lammps,
+which loads and checks the plugin) or as 'mpirun -np N lmp' subprocesses
+(never pytest under mpirun; never two MPI jobs at once: MPICH busy-waits).
+"""
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lammps_slm
+from lammps_slm.run import read_dump, run_deck
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: long verification runs (not in the fast tier)")
+    config.addinivalue_line("markers", "mpi: starts mpirun subprocesses")
+
+
+@pytest.fixture
+def lmp():
+    """A fresh in-process LAMMPS with the plugin loaded; closed afterwards."""
+    inst = lammps_slm.lammps()
+    yield inst
+    inst.close()
+
+
+# a small periodic steel block with the hub and conduction (SPEC 3.3 steel)
+STEEL = ("material 1 density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 "
+         "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1")
+
+
+def block(n=6, dx=1e-4, boundary="p p p", dim=3):
+    zhi = n if dim == 3 else 0.5
+    cmds = [
+        "units si",
+        f"dimension {dim}",
+        "atom_style sph",
+        f"boundary {boundary}",
+        "atom_modify map array",
+        f"lattice {'sc' if dim == 3 else 'sq'} {dx}",
+        f"region box block 0 {n} 0 {n} {-0.5 if dim == 2 else 0} {zhi}",
+        "create_box 2 box",
+        "create_atoms 1 box",
+        f"mass * {7200 * dx ** dim}",
+        f"neighbor {0.1 * dx} bin",
+    ]
+    return cmds
+
+
+def run_lines(lmp, lines):
+    for line in lines:
+        lmp.command(line)
+
+
+def write_deck(path, lines):
+    Path(path).write_text("\n".join(lines) + "\n")
+    return Path(path)
+
+
+def dump_by_id(path, column):
+    """Last frame of a dump: {id: value of column}."""
+    step, fr = read_dump(path)[-1]
+    return dict(zip(fr["id"].astype(int), fr[column]))

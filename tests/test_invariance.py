@@ -1,0 +1,85 @@
+"""Rank invariance, newton on/off and restart continuity of the thermal model."""
+
+import numpy as np
+import pytest
+
+from conftest import STEEL, block, dump_by_id, write_deck
+from lammps_slm.run import run_deck
+
+SETUP = [
+    "variable T0 atom 1650+150*sin(3*x/lx)*cos(2*PI*y/ly)",
+    "variable Tb equal 1800+2e5*time",
+]
+STYLES = [
+    f"fix hub all slm h 1.5e-4 temperature v_T0 {STEEL}",
+    "region hot block INF 2 INF INF INF INF",
+    "group hot region hot",
+    "fix hold hot slm/temperature v_Tb",
+    "pair_style slm/conduction",
+    "pair_coeff * *",
+    "timestep 5e-5",
+    "thermo 100",
+]
+
+
+def deck(newton="on", steps=300):
+    return ([f"newton {newton}"] + block(12, boundary="f p p") + SETUP + STYLES +
+            [f"run {steps}", "variable E equal f_hold[2]", "print 'HEAT ${E}'",
+             "write_dump all custom final.dump id f_hub[1] f_hub[2] modify sort id "
+             "format float %.17g"])
+
+
+def heat(log):
+    return float([line for line in open(log) if line.startswith("HEAT ")][-1].split()[1])
+
+
+def final_T(tmp_path, name, lines, np_):
+    d = tmp_path / name
+    d.mkdir()
+    write_deck(d / "in.t", lines)
+    run_deck(d / "in.t", np=np_, cwd=d)
+    return dump_by_id(d / "final.dump", "f_hub[2]")
+
+
+@pytest.mark.mpi
+def test_ranks_and_newton(tmp_path):
+    """1 and 2 MPI ranks, newton on and off: the same temperatures to 1e-10 relative."""
+    ref = final_T(tmp_path, "np1_on", deck("on"), 1)
+    ids = sorted(ref)
+    Tref = np.array([ref[i] for i in ids])
+    assert np.ptp(Tref) > 10.0    # a real transient, not a uniform field
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = final_T(tmp_path, f"np{np_}_{newton}", deck(newton), np_)
+        T = np.array([got[i] for i in ids])
+        assert np.max(np.abs(T - Tref) / Tref) <= 1e-10, (np_, newton)
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("np_", [1, 2])
+def test_restart_continues_exactly(tmp_path, np_):
+    """write_restart after 150 steps, read_restart, 150 more: the same state as 300
+    uninterrupted steps (enthalpy to round-off, 1e-14 relative), and the Dirichlet
+    fix's accumulated heat carries over."""
+    straight = final_T(tmp_path, "straight", deck("on", 300), np_)
+    first = [line for line in deck("on", 150) if not line.startswith(("write_dump", "print"))]
+    first += ["write_restart half.restart"]
+    d = tmp_path / "two"
+    d.mkdir()
+    write_deck(d / "in.a", first)
+    run_deck(d / "in.a", np=np_, cwd=d, log="log.a")
+    second = (["read_restart half.restart", "neighbor 1e-05 bin"] + SETUP + STYLES[:1] +
+              STYLES[3:] +
+              ["run 150", "variable E equal f_hold[2]",
+               "print 'HEAT ${E}'",
+               "write_dump all custom final.dump id f_hub[1] f_hub[2] modify sort id "
+               "format float %.17g"])
+    write_deck(d / "in.b", second)
+    run_deck(d / "in.b", np=np_, cwd=d, log="log.b")
+    got = dump_by_id(d / "final.dump", "f_hub[2]")
+    ids = sorted(straight)
+    a = np.array([straight[i] for i in ids])
+    b = np.array([got[i] for i in ids])
+    assert np.max(np.abs(a - b) / a) <= 1e-14
+    q_straight = heat(tmp_path / "straight" / "log.lammps")
+    assert q_straight > 0
+    assert abs(heat(d / "log.b") - q_straight) <= 1e-12 * q_straight

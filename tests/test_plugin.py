@@ -1,0 +1,50 @@
+"""The plugin builds, loads from Python and from the lmp wrapper, and registers its styles."""
+
+import os
+import subprocess
+from pathlib import Path
+
+import lammps
+
+import lammps_slm
+from lammps_slm.run import lmp_command
+
+EXPECTED = ["fix style plugin slm", "fix style plugin slm/temperature",
+            "pair style plugin slm/conduction"]
+
+
+def test_plugin_file_and_styles(lmp):
+    assert lammps_slm.plugin_path().name == "slmplugin.so"
+    for cat, names in lammps_slm.STYLES.items():
+        for name in names:
+            assert lmp.has_style(cat, name), f"{cat} {name} not registered"
+
+
+def _listed(out):
+    return [line.split(":", 1)[1].strip() for line in out.splitlines()
+            if line.strip()[:1].isdigit() and "style plugin" in line]
+
+
+def test_lmp_wrapper_autoloads_through_entry_point(tmp_path):
+    """The venv's lmp adds the folders of the 'lammps.plugins' entry point to
+    LAMMPS_PLUGIN_PATH, so a deck needs no 'plugin load'. The registered version
+    string is the host's, so the loader prints no version warning."""
+    deck = tmp_path / "in.t"
+    deck.write_text("plugin list\n")
+    env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
+    out = subprocess.run(lmp_command(1) + ["-in", str(deck), "-log", "none"], env=env,
+                         capture_output=True, text=True, cwd=tmp_path, check=True)
+    assert sorted(_listed(out.stdout)) == sorted(EXPECTED)
+    assert "WARNING" not in out.stdout + out.stderr
+
+
+def test_plugin_load_explicit(tmp_path):
+    """A user's deck can load the plugin by path with 'plugin load' in the real binary."""
+    deck = tmp_path / "in.t"
+    deck.write_text(f"plugin load {lammps_slm.plugin_path()}\nplugin list\n")
+    env = {k: v for k, v in lammps_slm.lmp_env().items() if k != "LAMMPS_PLUGIN_PATH"}
+    real = Path(lammps.__file__).parent / "lmp"    # the binary behind the wrapper
+    out = subprocess.run([str(real), "-in", str(deck), "-log", "none"], env=env,
+                         capture_output=True, text=True, cwd=tmp_path, check=True)
+    assert sorted(_listed(out.stdout)) == sorted(EXPECTED)
+    assert "WARNING" not in out.stdout + out.stderr
