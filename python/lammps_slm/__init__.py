@@ -64,11 +64,16 @@ def preload_mpi():
     _MPI_LOADED = True
 
 
-def lmp_env(env=None):
-    """Environment for running the lmp executable with the plugin auto-loaded."""
+def lmp_env(env=None, wrapper=False):
+    """Environment for running lmp with the plugin auto-loaded.
+
+    wrapper: the venv's lmp script, which adds the entry-point folder itself
+    (adding it here too would load the plugin twice).
+    """
     env = dict(os.environ if env is None else env)
-    env["LAMMPS_PLUGIN_PATH"] = os.pathsep.join(
-        p for p in [str(plugin_path().parent), env.get("LAMMPS_PLUGIN_PATH", "")] if p)
+    if not wrapper:
+        env["LAMMPS_PLUGIN_PATH"] = os.pathsep.join(
+            p for p in [str(plugin_path().parent), env.get("LAMMPS_PLUGIN_PATH", "")] if p)
     d = mpi_libdir()
     if d is not None:
         env["LD_LIBRARY_PATH"] = os.pathsep.join(

@@ -82,3 +82,53 @@ BENCHMARKS = {"conduction": conduction}
 
 def write_json(res, path):
     Path(path).write_text(json.dumps(res, indent=2) + "\n")
+
+
+def stefan(dxs=(0.1, 0.05, 0.02, 0.01), ranks=(1,), outdir="bench_stefan", progress=print,
+           **_):
+    """Stefan case over resolutions: errors, observed convergence order, wall time."""
+    import numpy as np
+    from .cases import stefan as case
+    rows = []
+    for dx in dxs:
+        res = case.run("paper", np_ranks=ranks[0], outdir=Path(outdir) / f"dx{dx:g}", dx=dx,
+                       plot=True)
+        m = res["metrics"]
+        rows.append({k: m[k] for k in ("dx", "particles", "np", "wall_time_s",
+                                       "max_rel_error_t1", "max_rel_error_t4",
+                                       "l2_rel_error_t1", "l2_rel_error_t4",
+                                       "front_error_t1", "front_error_t4",
+                                       "energy_balance_rel_error")})
+        if progress:
+            progress(f"  dx={dx:g}: max rel error t1 {m['max_rel_error_t1']:.3e} "
+                     f"t4 {m['max_rel_error_t4']:.3e}, {m['wall_time_s']:.0f} s")
+    orders = {}
+    for key in ("max_rel_error_t1", "max_rel_error_t4", "l2_rel_error_t1", "l2_rel_error_t4"):
+        x = np.log([r["dx"] for r in rows])
+        y = np.log([r[key] for r in rows])
+        orders[key] = float(np.polyfit(x, y, 1)[0]) if len(rows) > 1 else None
+        orders[key + "_pairwise"] = [float((y[k + 1] - y[k]) / (x[k + 1] - x[k]))
+                                     for k in range(len(rows) - 1)]
+    return {"benchmark": "stefan", "paper_claim_max_rel_error": 3e-4, "results": rows,
+            "convergence_order": orders}
+
+
+def stefan_table(res):
+    lines = ["Stefan problem (SPEC 3.1): maximum / L2 relative error of T",
+             f"{'dx':>6} {'N':>6} {'max t=1':>10} {'max t=4':>10} {'L2 t=1':>10} {'L2 t=4':>10}"
+             f" {'front t=4':>10} {'wall s':>8}"]
+    for r in res["results"]:
+        lines.append(f"{r['dx']:>6g} {r['particles']:>6} {r['max_rel_error_t1']:>10.3e} "
+                     f"{r['max_rel_error_t4']:>10.3e} {r['l2_rel_error_t1']:>10.3e} "
+                     f"{r['l2_rel_error_t4']:>10.3e} {r['front_error_t4']:>10.3e} "
+                     f"{r['wall_time_s']:>8.0f}")
+    o = res["convergence_order"]
+    lines.append(f"observed order (least squares): max t=1 {o['max_rel_error_t1']:.2f}, "
+                 f"max t=4 {o['max_rel_error_t4']:.2f}, L2 t=1 {o['l2_rel_error_t1']:.2f}, "
+                 f"L2 t=4 {o['l2_rel_error_t4']:.2f}")
+    lines.append(f"paper's claim: max error <= {res['paper_claim_max_rel_error']:.1e}")
+    return "\n".join(lines)
+
+
+BENCHMARKS["stefan"] = stefan
+TABLES = {"conduction": table, "stefan": stefan_table}

@@ -69,7 +69,7 @@ def cmd_bench(a):
     ranks = tuple(int(r) for r in a.np.split(","))
     res = bench.BENCHMARKS[a.name](n=a.n, steps=a.steps, ranks=ranks, reps=a.reps,
                                    outdir=a.out or f"bench_{a.name}")
-    print(bench.table(res))
+    print(bench.TABLES[a.name](res))
     if a.json:
         bench.write_json(res, a.json)
         print(f"results written to {a.json}")
@@ -118,8 +118,9 @@ def main(argv=None):
     v.set_defaults(func=cmd_verify)
 
     b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")
-    b.add_argument("name", help="conduction")
-    b.add_argument("--np", default="1,2", help="comma-separated rank counts (default 1,2)")
+    b.add_argument("name", help="conduction | stefan")
+    b.add_argument("--np", default="1,2",
+                   help="comma-separated rank counts (default 1,2; stefan uses the first)")
     b.add_argument("--n", type=int, default=40, help="lattice points per side (default 40)")
     b.add_argument("--steps", type=int, default=200)
     b.add_argument("--reps", type=int, default=3)

@@ -35,6 +35,16 @@ def lmp_command(np=1):
     return [mpirun, "-np", str(np)] + extra + [lmp]
 
 
+def is_wrapper(cmd):
+    """True if the lmp of cmd is the lammps wheel's Python launcher script."""
+    lmp = next((c for c in cmd if os.path.basename(c).startswith("lmp")), None)
+    try:
+        with open(lmp, "rb") as f:
+            return f.read(2) == b"#!"
+    except (OSError, TypeError):
+        return False
+
+
 class LammpsError(RuntimeError):
     pass
 
@@ -51,7 +61,7 @@ def run_deck(deck, variables=None, np=1, cwd=None, log="log.lammps", progress=No
     for k, v in (variables or {}).items():
         cmd += ["-var", str(k), str(v)]
     t0 = time.time()
-    proc = subprocess.Popen(cmd, cwd=cwd, env=lmp_env(), stdout=subprocess.PIPE,
+    proc = subprocess.Popen(cmd, cwd=cwd, env=lmp_env(wrapper=is_wrapper(cmd)), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
     lines = []
     for line in proc.stdout:

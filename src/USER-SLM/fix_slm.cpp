@@ -38,6 +38,28 @@ double number(LAMMPS *lmp, const std::string &ctx, const char *kw, const char *a
 }
 }    // namespace
 
+/* ----------------------------------------------------------------------
+   a type or type range ("2", "1*3", "*") that exists, or an error naming ctx
+------------------------------------------------------------------------- */
+
+void FixSLM::check_types(LAMMPS *lmp, const std::string &ctx, const char *arg)
+{
+  const std::string s = arg;
+  const int ntypes = lmp->atom->ntypes;
+  auto ok = [&](const std::string &t) {
+    if (t.empty()) return true;
+    if (!utils::is_integer(t)) return false;
+    const long v = std::stol(t);
+    return v >= 1 && v <= ntypes;
+  };
+  const auto star = s.find('*');
+  const bool good = star == std::string::npos
+      ? (!s.empty() && ok(s))
+      : (ok(s.substr(0, star)) && ok(s.substr(star + 1)));
+  if (!good)
+    lmp->error->all(FLERR, "{}: atom type '{}' does not exist (types are 1 to {})", ctx, s, ntypes);
+}
+
 /* ---------------------------------------------------------------------- */
 
 FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
@@ -132,6 +154,7 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
 {
   if (iarg >= narg) error->all(FLERR, "Fix slm: keyword material needs atom types");
   int lo, hi;
+  check_types(lmp, "Fix slm keyword material", arg[iarg]);
   utils::bounds(FLERR, arg[iarg], 1, atom->ntypes, lo, hi, error);
   const std::string ctx = fmt::format("Fix slm material {}", arg[iarg]);
 

@@ -14,6 +14,7 @@
 #include "slm_material.h"
 #include "slm_value.h"
 
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -57,6 +58,7 @@ class FixSLM : public Fix {
 
   // --- interface for satellite styles ---
   static FixSLM *find(class LAMMPS *, const char *who);
+  static void check_types(class LAMMPS *, const std::string &ctx, const char *arg);
   void ensure_ghosts();    // forward T (and derived chi) to ghosts if stale
   void set_temperature(int i, double T);
   void set_enthalpy(int i, double H);

@@ -14,6 +14,7 @@
 #include "utils.h"
 
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 
@@ -21,7 +22,6 @@ PairSLMConduction::PairSLMConduction(LAMMPS *lmp) : Pair(lmp), hub(nullptr), cut
 {
   restartinfo = 0;
   single_enable = 0;
-  one_coeff = 1;
 }
 
 PairSLMConduction::~PairSLMConduction()
@@ -62,9 +62,11 @@ void PairSLMConduction::coeff(int narg, char **arg)
   if (narg != 2 && narg != 3)
     error->all(FLERR, "Pair_coeff slm/conduction: expected 'pair_coeff * * [cutoff]'");
   if (!allocated) allocate();
-  int ilo, ihi, jlo, jhi;
-  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
-  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  // the kernel and the materials are global, so every material type conducts
+  if (strcmp(arg[0], "*") != 0 || strcmp(arg[1], "*") != 0)
+    error->all(FLERR, "Pair_coeff slm/conduction: only 'pair_coeff * *' is supported "
+               "(conductivities come from the materials of fix slm), got '{} {}'", arg[0], arg[1]);
+  const int ilo = 1, ihi = atom->ntypes, jlo = 1, jhi = atom->ntypes;
   double cut = 0.0;
   if (narg == 3) {
     if (!utils::is_double(arg[2]))

@@ -1,0 +1,177 @@
+"""Bad input stops LAMMPS with an error that names the command, keyword and value.
+
+Each case: extra setup lines, the offending command(s), and fragments that the
+error message must contain. Errors raised while parsing appear at the command;
+those only checkable at run time (missing variable, fix order, cutoff) at 'run 0'.
+"""
+
+import pytest
+
+import lammps_slm
+from conftest import STEEL, block, run_lines
+
+HUB = f"fix hub all slm h 1.5e-4 temperature 1500 {STEEL}"
+MAT = "material 1 density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 " \
+      "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1"
+PAIR = ["pair_style slm/conduction", "pair_coeff * *"]
+
+
+def mat(**override):
+    """The steel material with keywords replaced (None removes the keyword)."""
+    kv = dict(density="7200", law="mushy", solidus="1679", liquidus="1727", latent="2.69e5",
+              cp_solid="711.6", cp_liquid="837.2", k_solid="19.3", k_liquid="135.1")
+    for k, v in override.items():
+        kv[k] = v
+    return "material 1 " + " ".join(f"{k} {v}" for k, v in kv.items() if v is not None)
+
+
+CASES = {
+    # --- fix slm: top-level keywords
+    "h_missing": ([], [f"fix hub all slm temperature 1500 {MAT}"], ["Fix slm", "keyword h"]),
+    "h_no_value": ([], ["fix hub all slm h"], ["Fix slm", "keyword h", "needs a value"]),
+    "h_negative": ([], [f"fix hub all slm h -1 {MAT}"], ["Fix slm", "keyword h", "-1", "> 0"]),
+    "h_zero": ([], [f"fix hub all slm h 0 {MAT}"], ["keyword h", "0", "> 0"]),
+    "h_not_number": ([], [f"fix hub all slm h abc {MAT}"], ["Fix slm", "keyword h", "'abc'"]),
+    "unknown_keyword": ([], [f"fix hub all slm h 1e-4 {MAT} colour 3"],
+                        ["Fix slm", "colour"]),
+    "no_material": ([], ["fix hub all slm h 1e-4 temperature 300"], ["Fix slm", "material"]),
+    "material_no_types": ([], ["fix hub all slm h 1e-4 material"], ["material", "atom types"]),
+    "material_unknown_type": ([], ["fix hub all slm h 1e-4 " + mat().replace("material 1",
+                                                                               "material 7")],
+                              ["material", "atom type '7'", "does not exist"]),
+    "material_bad_type": ([], ["fix hub all slm h 1e-4 " + mat().replace("material 1",
+                                                                           "material steel")],
+                          ["material", "'steel'", "does not exist"]),
+    "material_twice": ([], [f"fix hub all slm h 1e-4 {MAT} {MAT}"],
+                       ["type 1", "more than one material"]),
+    "phase_threshold_range": ([], [f"fix hub all slm h 1e-4 {MAT} phase_threshold 1.5"],
+                              ["phase_threshold", "1.5", "[0,1)"]),
+    "phase_threshold_type": ([], [f"fix hub all slm h 1e-4 {MAT} phase_threshold half"],
+                             ["phase_threshold", "'half'"]),
+    "temperature_no_value": ([], [f"fix hub all slm h 1e-4 {MAT} temperature"],
+                             ["temperature", "needs a value"]),
+    "temperature_negative": ([], [f"fix hub all slm h 1e-4 {MAT} temperature -5"],
+                             ["temperature", "-5", "> 0"]),
+    "temperature_not_number": ([], [f"fix hub all slm h 1e-4 {MAT} temperature hot"],
+                               ["temperature", "'hot'"]),
+    "temperature_missing_var": ([], [f"fix hub all slm h 1.5e-4 {MAT} temperature v_nope"] +
+                                PAIR + ["run 0"], ["temperature", "variable 'nope'"]),
+    "temperature_string_var": (["variable s string abc"],
+                               [f"fix hub all slm h 1.5e-4 {MAT} temperature v_s"] + PAIR +
+                               ["run 0"], ["temperature", "'s'", "neither equal- nor atom"]),
+    "temperature_absent": ([], [f"fix hub all slm h 1.5e-4 {MAT}"] + PAIR + ["run 0"],
+                           ["Fix slm", "keyword temperature is required"]),
+    "temperature_var_negative": (["variable T atom 300-1e9*x"],
+                                 [f"fix hub all slm h 1.5e-4 {MAT} temperature v_T"] + PAIR +
+                                 ["run 0"], ["temperature", "v_T", "non-positive"]),
+    # --- fix slm: material keywords
+    "law_missing": ([], ["fix hub all slm h 1e-4 " + mat(law=None)], ["material 1", "law"]),
+    "law_unknown": ([], ["fix hub all slm h 1e-4 " + mat(law="cubic")],
+                    ["material 1", "keyword law", "'cubic'"]),
+    "mat_unknown_keyword": ([], ["fix hub all slm h 1e-4 " + mat() + " viscosity_x 2"],
+                            ["material 1", "'viscosity_x'"]),
+    "mat_no_value": ([], ["fix hub all slm h 1e-4 " + mat() + " latent"],
+                     ["material 1", "latent", "needs a value"]),
+    "solidus_above_liquidus": ([], ["fix hub all slm h 1e-4 " + mat(solidus="1800")],
+                               ["material 1", "solidus 1800", "liquidus 1727"]),
+    "solidus_equals_liquidus": ([], ["fix hub all slm h 1e-4 " + mat(solidus="1727")],
+                                ["material 1", "solidus 1727", "below liquidus"]),
+    "latent_negative": ([], ["fix hub all slm h 1e-4 " + mat(latent="-1")],
+                        ["material 1", "latent", "-1", ">= 0"]),
+    "constant_with_solidus": ([], ["fix hub all slm h 1e-4 material 1 density 1 law constant "
+                                   "cp 1 k 1 state solid solidus 5"],
+                              ["material 1", "solidus", "does not apply", "constant"]),
+    "constant_no_state": ([], ["fix hub all slm h 1e-4 material 1 density 1 law constant cp 1 k 1"],
+                          ["material 1", "state", "required"]),
+    "constant_bad_state": ([], ["fix hub all slm h 1e-4 material 1 density 1 law constant "
+                                "cp 1 k 1 state gas"], ["material 1", "state", "'gas'"]),
+    "state_on_mushy": ([], ["fix hub all slm h 1e-4 " + mat() + " state solid"],
+                       ["material 1", "state", "constant only"]),
+    "constant_with_cp_solid": ([], ["fix hub all slm h 1e-4 material 1 density 1 law constant "
+                                    "cp 1 k 1 state solid cp_solid 3"],
+                               ["cp_solid", "does not apply"]),
+    "mushy_with_cp": ([], ["fix hub all slm h 1e-4 " + mat() + " cp 3"],
+                      ["material 1", "cp", "does not apply"]),
+    "type_without_material": (["create_atoms 2 single 0.5e-4 0.5e-4 3.05e-4"],
+                              [HUB] + PAIR + ["run 0"],
+                              ["Fix slm", "type 2", "no material"]),
+    "material_atoms_outside_group": (["group one id 1:10"],
+                                     [f"fix hub one slm h 1.5e-4 temperature 1500 {STEEL}"] +
+                                     PAIR + ["run 0"], ["Fix slm", "type 1", "not in group one"]),
+    "two_hubs": ([], [HUB, HUB.replace("fix hub", "fix hub2")] + PAIR + ["run 0"],
+                 ["only one fix slm"]),
+}
+for key in ("density", "solidus", "liquidus", "cp_solid", "cp_liquid", "k_solid", "k_liquid"):
+    CASES[f"{key}_missing"] = ([], ["fix hub all slm h 1e-4 " + mat(**{key: None})],
+                               ["material 1", f"keyword {key} is required"])
+    CASES[f"{key}_negative"] = ([], ["fix hub all slm h 1e-4 " + mat(**{key: "-3"})],
+                                ["material 1", f"keyword {key}", "-3", "> 0"])
+    CASES[f"{key}_not_number"] = ([], ["fix hub all slm h 1e-4 " + mat(**{key: "x1"})],
+                                  ["material 1", f"keyword {key}", "'x1'"])
+
+CASES.update({
+    # --- pair slm/conduction
+    "pair_no_hub": ([], PAIR + ["run 0"], ["slm/conduction", "requires fix slm"]),
+    "pair_args": ([HUB], ["pair_style slm/conduction 2.0"],
+                  ["slm/conduction", "no arguments", "'2.0'"]),
+    "pair_coeff_types": ([HUB, "pair_style slm/conduction"], ["pair_coeff 1 1"],
+                         ["slm/conduction", "pair_coeff * *", "'1 1'"]),
+    "pair_coeff_cutoff_type": ([HUB, "pair_style slm/conduction"], ["pair_coeff * * far"],
+                               ["slm/conduction", "cutoff", "'far'"]),
+    "pair_coeff_cutoff_negative": ([HUB, "pair_style slm/conduction"], ["pair_coeff * * -1"],
+                                   ["slm/conduction", "cutoff", "-1", "> 0"]),
+    "pair_coeff_too_many": ([HUB, "pair_style slm/conduction"], ["pair_coeff * * 3e-4 5"],
+                            ["slm/conduction"]),
+    "pair_cutoff_mismatch": ([HUB, "pair_style slm/conduction"], ["pair_coeff * * 2e-4", "run 0"],
+                             ["slm/conduction", "cutoff 0.0002", "2h = 0.0003"]),
+    # --- fix slm/temperature
+    "temp_fix_no_arg": ([HUB], ["fix b all slm/temperature"], ["slm/temperature", "T|v_name"]),
+    "temp_fix_extra": ([HUB], ["fix b all slm/temperature 300 400"], ["slm/temperature"]),
+    "temp_fix_negative": ([HUB], ["fix b all slm/temperature -300"],
+                          ["slm/temperature", "-300", "> 0"]),
+    "temp_fix_not_number": ([HUB], ["fix b all slm/temperature warm"],
+                            ["slm/temperature", "'warm'"]),
+    "temp_fix_missing_var": ([HUB] + PAIR, ["fix b all slm/temperature v_nope", "run 0"],
+                             ["slm/temperature", "variable 'nope'"]),
+    "temp_fix_no_hub": ([], ["fix b all slm/temperature 300", "run 0"],
+                        ["slm/temperature", "requires fix slm"]),
+    "temp_fix_before_hub": ([], ["fix b all slm/temperature 300", HUB] + PAIR + ["run 0"],
+                            ["slm/temperature b", "after fix slm hub"]),
+    "temp_fix_group_outside_hub": (["create_atoms 2 single 0.5e-4 0.5e-4 3.05e-4",
+                                    "group two type 2",
+                                    f"fix hub two slm h 1.5e-4 temperature 1500 "
+                                    + MAT.replace("material 1", "material 2"),
+                                    ], ["group one type 1", "fix b one slm/temperature 300"] +
+                                   PAIR + ["run 0"],
+                                   ["slm/temperature b", "group one", "outside"]),
+    "temp_fix_var_negative": ([HUB] + PAIR + ["variable Tb atom 300-1e9*x"],
+                              ["fix b all slm/temperature v_Tb", "run 0"],
+                              ["slm/temperature b", "v_Tb", "temperature"]),
+})
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_bad_input_is_a_clear_error(name):
+    setup, bad, fragments = CASES[name]
+    lmp = lammps_slm.lammps()
+    try:
+        run_lines(lmp, block(6) + setup)
+        with pytest.raises(Exception) as info:
+            run_lines(lmp, bad)
+        msg = str(info.value)
+        assert "ERROR" in msg
+        for frag in fragments:
+            assert frag in msg, f"{frag!r} not in {msg!r}"
+    finally:
+        lmp.close()
+
+
+def test_atom_style_must_be_sph():
+    lmp = lammps_slm.lammps()
+    try:
+        run_lines(lmp, ["units si", "atom_style atomic", "region b block 0 1 0 1 0 1",
+                        "create_box 1 b"])
+        with pytest.raises(Exception, match="Fix slm requires atom_style sph"):
+            lmp.command(HUB)
+    finally:
+        lmp.close()
