@@ -83,3 +83,22 @@ def test_restart_continues_exactly(tmp_path, np_):
     q_straight = heat(tmp_path / "straight" / "log.lammps")
     assert q_straight > 0
     assert abs(heat(d / "log.b") - q_straight) <= 1e-12 * q_straight
+
+
+@pytest.mark.mpi
+def test_state_migrates_with_atoms(tmp_path):
+    """Atoms carried across the rank boundary by fix move keep their thermal state
+    (pack/unpack_exchange): 1 and 2 ranks agree to 1e-10 while conducting."""
+    lines = (block(12) + SETUP[:1] + STYLES[:1] + STYLES[4:] +
+             ["fix mv all move linear 0.1 0 0", "run 300",
+              "write_dump all custom final.dump id x f_hub[1] f_hub[2] modify sort id "
+              "format float %.17g"])
+    a = final_T(tmp_path, "np1", lines, 1)
+    b = final_T(tmp_path, "np2", lines, 2)
+    ids = sorted(a)
+    Ta = np.array([a[i] for i in ids])
+    Tb = np.array([b[i] for i in ids])
+    assert np.ptp(Ta) > 10.0
+    assert np.max(np.abs(Ta - Tb) / Ta) <= 1e-10
+    # every atom moved 0.1 m/s * 300 * 5e-5 s = 1.5e-3 m, more than the periodic box
+    # (1.2e-3 m): all of them crossed the boundary between the two subdomains
