@@ -159,9 +159,10 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
   const std::string ctx = fmt::format("Fix slm material {}", arg[iarg]);
 
   SLM::Material m;
-  enum { DENSITY, TS, TL, LATENT, CS, CL, KS, KL, CP, K, NKEY };
-  const char *names[NKEY] = {"density",   "solidus",  "liquidus", "latent", "cp_solid",
-                             "cp_liquid", "k_solid",  "k_liquid", "cp",     "k"};
+  enum { DENSITY, TS, TL, LATENT, CS, CL, KS, KL, CP, K, MU, SOUND, BETA, TREF, SIGMA, NKEY };
+  const char *names[NKEY] = {"density",   "solidus",   "liquidus",    "latent", "cp_solid",
+                             "cp_liquid", "k_solid",   "k_liquid",    "cp",     "k",
+                             "viscosity", "sound_speed", "beta",      "T_ref",  "surface_tension"};
   double val[NKEY];
   bool set[NKEY] = {false};
   int state_set = 0;
@@ -195,10 +196,12 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
       if (k == NKEY) error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);
       val[k] = number(lmp, ctx, names[k], v);
       set[k] = true;
-      // all properties are strictly positive except the latent heat (>= 0)
-      if (k == LATENT ? val[k] < 0.0 : val[k] <= 0.0)
+      // properties are strictly positive, except latent heat, expansion and surface
+      // tension (>= 0)
+      const bool zero_ok = (k == LATENT || k == BETA || k == SIGMA);
+      if (zero_ok ? val[k] < 0.0 : val[k] <= 0.0)
         error->all(FLERR, "{}: keyword {} value {} must be {}", ctx, kw, v,
-                   k == LATENT ? ">= 0" : "> 0");
+                   zero_ok ? ">= 0" : "> 0");
     }
     iarg += 2;
   }
@@ -241,6 +244,25 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     m.ks = val[KS];
     m.kl = val[KL];
   }
+  // flow properties: viscosity and sound speed together; beta needs T_ref
+  if (set[MU] != set[SOUND])
+    error->all(FLERR, "{}: keywords viscosity and sound_speed must be given together", ctx);
+  if (set[MU] && (!set[BETA] || !set[TREF]))
+    error->all(FLERR, "{}: a flowing material (viscosity, sound_speed) needs beta and T_ref "
+               "(beta 0 for no thermal expansion)", ctx);
+  if ((set[BETA] || set[TREF]) && !set[MU])
+    error->all(FLERR, "{}: keywords beta and T_ref need the flow keywords viscosity and "
+               "sound_speed", ctx);
+  if (set[MU]) {
+    m.flow = 1;
+    m.mu = val[MU];
+    m.sound = val[SOUND];
+  }
+  if (set[BETA]) {
+    m.beta = val[BETA];
+    m.Tref = val[TREF];
+  }
+  if (set[SIGMA]) m.sigma = val[SIGMA];
   m.finalize();
   for (int t = lo; t <= hi; t++) {
     if (mat[t].law != SLM::LAW_NONE)
@@ -254,6 +276,7 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
 int FixSLM::setmask()
 {
   int mask = 0;
+  mask |= INITIAL_INTEGRATE;
   mask |= PRE_FORCE;
   mask |= PRE_REVERSE;
   mask |= FINAL_INTEGRATE;
@@ -278,6 +301,15 @@ void FixSLM::init()
     error->all(FLERR, "Fix slm: only one fix slm may be defined");
   tinit.init(lmp, "Fix slm keyword temperature");
   check_materials();
+  apply_initial_state();
+
+  // vest must be valid before the setup's borders() copies it to ghosts
+  // (the built-in fix sph leaves it stale there, which breaks rank invariance)
+  double **v = atom->v;
+  double **vest = atom->vest;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit)
+      for (int d = 0; d < 3; d++) vest[i][d] = state[i][COL_PHASE] > 0.5 ? v[i][d] : 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -344,7 +376,8 @@ void FixSLM::apply_initial_state()
     if (!(mask[i] & groupbit) || !std::isnan(state[i][COL_H])) continue;
     if (!(tbuf[i] > 0.0) || !std::isfinite(tbuf[i])) bad = 1;
     set_temperature(i, tbuf[i]);
-    rho[i] = mat[type[i]].rho0;
+    // a density set by the user (set sph/rho, data file) is kept
+    if (rho[i] == 0.0) rho[i] = mat[type[i]].rho_ref(tbuf[i]);
   }
   int anybad;
   MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
@@ -386,7 +419,6 @@ void FixSLM::update_derived(int i)
 
 void FixSLM::setup_pre_force(int vflag)
 {
-  apply_initial_state();
   ghosts_stale = 1;
   pre_force(vflag);
 }
@@ -422,8 +454,8 @@ void FixSLM::ensure_ghosts()
     const bool none = m.law == SLM::LAW_NONE;
     row[TK_T] = none ? 0.0 : state[i][COL_T];
     row[TK_K] = none ? 0.0 : m.conductivity(state[i][COL_T]);
-    row[TK_VOL] = mass[type[i]] / rho[i];
-    row[TK_IRHO] = 1.0 / rho[i];
+    row[TK_VOL] = none ? 0.0 : mass[type[i]] / rho[i];
+    row[TK_IRHO] = none ? 0.0 : 1.0 / rho[i];
   }
 }
 
@@ -440,24 +472,79 @@ void FixSLM::pre_reverse(int, int)
 }
 
 /* ----------------------------------------------------------------------
-   explicit enthalpy update, then T, f_L and phase from H (SPEC 2.6)
+   kick-drift-kick (SPEC 2.6): liquid particles get half a kick and a drift,
+   and vest = v + dt/2 a estimates v at the force evaluation (used by the
+   velocity-dependent terms); solids stay put with v = vest = 0. The density
+   of every material particle follows continuity (solids are dynamic
+   boundary particles: their density, hence pressure, reacts to the liquid).
+------------------------------------------------------------------------- */
+
+void FixSLM::initial_integrate(int)
+{
+  const double dtf = 0.5 * update->dt * force->ftm2v;
+  const double dtv = update->dt;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **vest = atom->vest;
+  double *rho = atom->rho;
+  const double *drho = atom->drho;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    rho[i] += dtf * drho[i];
+    if (state[i][COL_PHASE] > 0.5) {
+      const double dtfm = dtf / mass[type[i]];
+      for (int d = 0; d < 3; d++) {
+        v[i][d] += dtfm * f[i][d];
+        vest[i][d] = v[i][d] + dtfm * f[i][d];
+        x[i][d] += dtv * v[i][d];
+      }
+    } else {
+      for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   second half kick, then the explicit enthalpy update and T, f_L, phase
+   from H (SPEC 2.6); a particle that changes phase restarts with v = 0
 ------------------------------------------------------------------------- */
 
 void FixSLM::final_integrate()
 {
   const double dt = update->dt;
+  const double dtf = 0.5 * dt * force->ftm2v;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **vest = atom->vest;
+  double *rho = atom->rho;
+  const double *drho = atom->drho;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   int bad = -1;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    rho[i] += dtf * drho[i];
+    const double phase_old = state[i][COL_PHASE];
+    if (phase_old > 0.5) {
+      const double dtfm = dtf / mass[type[i]];
+      for (int d = 0; d < 3; d++) v[i][d] += dtfm * f[i][d];
+    }
     state[i][COL_H] += dt * dHdt[i];
-    if (!std::isfinite(state[i][COL_H])) bad = i;
+    if (!std::isfinite(state[i][COL_H]) || !std::isfinite(rho[i])) bad = i;
     update_derived(i);
+    if (state[i][COL_PHASE] != phase_old)
+      for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
   }
   if (bad >= 0)
-    error->one(FLERR, "Fix slm: non-finite enthalpy of atom {} at step {}", atom->tag[bad],
-               update->ntimestep);
+    error->one(FLERR, "Fix slm: non-finite enthalpy or density of atom {} at step {} "
+               "(time step too large? see fix slm/dt)", atom->tag[bad], update->ntimestep);
   ghosts_stale = 1;
 }
 
@@ -576,10 +663,10 @@ int FixSLM::maxsize_restart()
 void FixSLM::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    double list[2] = {static_cast<double>(initialized), phase_threshold};
-    int size = 2 * sizeof(double);
+    double list[1] = {static_cast<double>(initialized)};
+    int size = sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 2, fp);
+    fwrite(list, sizeof(double), 1, fp);
   }
 }
 

@@ -32,6 +32,7 @@ class FixSLM : public Fix {
   void pre_force(int) override;
   void setup_pre_reverse(int, int) override;
   void pre_reverse(int, int) override;
+  void initial_integrate(int) override;
   void final_integrate() override;
   void reset_dt() override {}
 

@@ -57,6 +57,18 @@ class CubicSpline {
     return 0.0;
   }
 
+  // dW/dr / r, finite at r = 0: grad_i W_ij = dwdr_over_r * r_ij
+  double dwdr_over_r(double r) const
+  {
+    const double q = r * inv_h;
+    if (q < 1.0) return dnorm * inv_h * (-3.0 + 2.25 * q);
+    if (q < 2.0) {
+      const double s = 2.0 - q;
+      return -0.75 * dnorm * s * s / r;
+    }
+    return 0.0;
+  }
+
   double h = 1.0, inv_h = 1.0, norm = 0.0, dnorm = 0.0;
 };
 

@@ -33,6 +33,14 @@ struct Material {
   double ks = 0.0, kl = 0.0;  // conductivity solid/liquid (W/(m K))
   int state = 0;              // constant law only: 0 solid, 1 liquid
 
+  // flow (pair slm/flow; SPEC 1, 2.2): set by the material keywords
+  int flow = 0;               // viscosity and sound_speed given
+  double mu = 0.0;            // dynamic viscosity (Pa s)
+  double sound = 0.0;         // artificial sound speed c_s (m/s)
+  double beta = 0.0;          // volumetric thermal expansion (1/K)
+  double Tref = 0.0;          // temperature at which the density is rho0 (K)
+  double sigma = 0.0;         // surface tension (N/m), 0 = none
+
   // derived by finalize()
   double Hs = 0.0, Hl = 0.0;  // H(T_S), H(T_L)
   double cm = 0.0;            // mean heat capacity in the mushy zone
@@ -61,6 +69,12 @@ struct Material {
       Hl = Hs + cm * (Tl - Ts) + latent;
     }
   }
+
+  // rho0(T) = rho0 [1 - beta (T - Tref)] (SPEC 1 decision)
+  double rho_ref(double T) const { return rho0 * (1.0 - beta * (T - Tref)); }
+
+  // P = c_s^2 (rho - rho0(T))
+  double pressure(double rho, double T) const { return sound * sound * (rho - rho_ref(T)); }
 
   bool has_phase_change() const { return law == LAW_MUSHY || law == LAW_SMOOTH; }
 

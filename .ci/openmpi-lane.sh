@@ -1,0 +1,211 @@
+#!/usr/bin/env bash
+# Open MPI lane (issue 7): the plugin built and tested against LAMMPS 4 Feb 2025 built from
+# Debian 13's own source package with Debian's Open MPI, in a debootstrapped trixie root.
+#
+#   .ci/openmpi-lane.sh            (as root; called by .ci/run after the wheel lane)
+#
+# Stages, each cached under $SLM_TRIXIE_CACHE (default /var/tmp/user-slm-trixie, outside
+# the clone) and redone only when missing or when its recipe below changes:
+#   1. trixie root (debootstrap minbase + Debian's Open MPI, compilers, python3 packages)
+#   2. LAMMPS from `apt-get source lammps` with SPH, PLUGIN, PYTHON, installed in /opt/lammps
+# and, on every run, from a fresh copy of the working tree:
+#   3. the plugin, configured with -DSLM_LAMMPS=package -DLAMMPS_DIR=/opt/lammps/lib/cmake/LAMMPS
+#   4. the fast test tier (python3 -m pytest -m "not slow" tests) with Open MPI's mpirun
+#   5. slm verify stefan --np 2 --json  ->  $SLM_LANE_OUT/stefan_openmpi.json
+#
+# The whole script runs in a private mount namespace (unshare -m), so the bind mounts
+# (proc, sys, dev, dev/pts, dev/shm) never appear on the host and vanish even if the
+# script is killed; a trap also unmounts them on exit. A lock serialises concurrent runs.
+set -euo pipefail
+
+REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+CACHE=${SLM_TRIXIE_CACHE:-/var/tmp/user-slm-trixie}
+ROOT=$CACHE/root
+MIRROR=${SLM_DEBIAN_MIRROR:-http://deb.debian.org/debian}
+OUT=${SLM_LANE_OUT:-$REPO/out/ci}
+PREFIX=/opt/lammps                  # inside the root
+WORK=/work/user-slm                 # the copy of the clone, inside the root
+LAMMPS_WANT="4 Feb 2025"
+
+# Debian packages of the root (changing this list re-runs apt-get install only)
+PACKAGES="openmpi-bin libopenmpi-dev g++ make cmake dpkg-dev xz-utils
+  python3 python3-dev python3-numpy python3-matplotlib python3-pytest"
+
+# LAMMPS configuration (changing it rebuilds LAMMPS): SPH + PLUGIN + PYTHON, nothing else
+LAMMPS_CMAKE="-DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=$PREFIX
+  -DBUILD_MPI=on -DBUILD_SHARED_LIBS=on -DBUILD_OMP=off -DLAMMPS_SIZES=smallbig
+  -DPKG_SPH=on -DPKG_PLUGIN=on -DPKG_PYTHON=on
+  -DBUILD_TOOLS=off -DWITH_JPEG=off -DWITH_PNG=off -DWITH_FFMPEG=off -DWITH_GZIP=off
+  -DWITH_CURL=off"
+
+log() { printf '[openmpi-lane %(%H:%M:%S)T] %s\n' -1 "$*" >&2; }
+die() { log "ERROR: $*"; exit 1; }
+
+[ "$(id -u)" = 0 ] || die "needs root (debootstrap, chroot, mounts)"
+
+# --- a private mount namespace: re-exec under unshare ---------------------------------
+if [ -z "${SLM_LANE_IN_NS:-}" ]; then
+  command -v unshare >/dev/null || die "unshare (util-linux) is missing"
+  export SLM_LANE_IN_NS=1
+  exec unshare --mount --propagation private "$BASH" "${BASH_SOURCE[0]}" "$@"
+fi
+
+T_START=$SECONDS
+mkdir -p "$CACHE" "$OUT"
+exec 9>"$CACHE/lock"
+flock -w 3600 9 || die "another openmpi-lane run holds $CACHE/lock"
+
+# --- mounts -------------------------------------------------------------------------
+mounts_under_root() {   # mount points at or below $ROOT, deepest first
+  awk -v r="$ROOT" '$2 == r || index($2, r "/") == 1 {print $2}' /proc/self/mounts | sort -r
+}
+unmount_all() {
+  local m
+  for m in $(mounts_under_root); do
+    umount "$m" 2>/dev/null || umount -l "$m" || true
+  done
+}
+mount_all() {
+  mountpoint -q "$ROOT/proc"    || mount -t proc proc "$ROOT/proc"
+  mountpoint -q "$ROOT/sys"     || mount -t sysfs sysfs "$ROOT/sys"
+  mountpoint -q "$ROOT/dev"     || mount --bind /dev "$ROOT/dev"
+  mountpoint -q "$ROOT/dev/pts" || mount --bind /dev/pts "$ROOT/dev/pts"
+  mountpoint -q "$ROOT/dev/shm" || mount -t tmpfs -o mode=1777 tmpfs "$ROOT/dev/shm"
+  cp /etc/resolv.conf "$ROOT/etc/resolv.conf"
+}
+trap 'rc=$?; unmount_all; exit $rc' EXIT
+trap 'exit 130' INT TERM
+
+# a command in the root with a clean environment
+in_root() {
+  chroot "$ROOT" /usr/bin/env -i \
+    PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+    HOME=/root LANG=C.UTF-8 DEBIAN_FRONTEND=noninteractive TMPDIR=/tmp "$@"
+}
+
+# remove a broken root (never while anything is mounted in it)
+remove_root() {
+  unmount_all
+  [ -z "$(mounts_under_root)" ] || die "cannot unmount everything under $ROOT"
+  rm -rf --one-file-system "$ROOT"
+}
+
+# --- 1. the trixie root --------------------------------------------------------------
+T0=$SECONDS
+BASE_STAMP="$ROOT/.slm-base"
+if [ ! -f "$BASE_STAMP" ]; then
+  if ! command -v debootstrap >/dev/null; then
+    log "installing debootstrap on the host"
+    apt-get update -q && apt-get install -y -q debootstrap
+  fi
+  [ -e "$ROOT" ] && { log "removing incomplete root $ROOT"; remove_root; }
+  log "debootstrap trixie -> $ROOT"
+  debootstrap --variant=minbase trixie "$ROOT" "$MIRROR" >"$CACHE/debootstrap.log" 2>&1 ||
+    { tail -20 "$CACHE/debootstrap.log" >&2; die "debootstrap failed (log: $CACHE/debootstrap.log)"; }
+  cat >"$ROOT/etc/apt/sources.list.d/debian.sources" <<EOF
+Types: deb deb-src
+URIs: $MIRROR
+Suites: trixie trixie-updates
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+EOF
+  rm -f "$ROOT/etc/apt/sources.list"
+  printf '127.0.0.1 localhost %s\n' "$(hostname)" >"$ROOT/etc/hosts"
+  echo 'APT::Install-Recommends "false";' >"$ROOT/etc/apt/apt.conf.d/90slm-norecommends"
+  touch "$BASE_STAMP"
+fi
+mount_all
+if [ "$(cat "$BASE_STAMP")" != "$PACKAGES" ]; then
+  log "apt-get install in the root: $(echo $PACKAGES)"
+  in_root apt-get update -q >/dev/null
+  # shellcheck disable=SC2086
+  in_root apt-get install -y -q $PACKAGES >"$CACHE/apt.log" 2>&1 ||
+    { tail -20 "$CACHE/apt.log" >&2; die "apt-get install failed (log: $CACHE/apt.log)"; }
+  in_root apt-get clean
+  echo "$PACKAGES" >"$BASE_STAMP"
+fi
+T_ROOT=$((SECONDS - T0))
+log "root ready ($T_ROOT s): $(in_root sh -c '. /etc/os-release; echo $PRETTY_NAME'), $(in_root mpirun --version | head -1)"
+
+# --- 2. LAMMPS from Debian's source package -------------------------------------------
+T0=$SECONDS
+LAMMPS_STAMP="$ROOT$PREFIX/.slm-installed"
+if [ ! -f "$LAMMPS_STAMP" ] || [ "$(cat "$LAMMPS_STAMP")" != "$LAMMPS_CMAKE" ]; then
+  log "building LAMMPS from Debian's source package (about 5 min on 2 cores)"
+  in_root bash -euo pipefail -c '
+    mkdir -p /opt/src && cd /opt/src
+    if ! ls -d lammps-*/src >/dev/null 2>&1; then
+      apt-get update -q >/dev/null
+      apt-get source -q lammps
+    fi
+    ls -d lammps-*/ | head -1' >"$CACHE/lammps-src.txt" 2>"$CACHE/lammps-source.log" ||
+    { tail -20 "$CACHE/lammps-source.log" >&2; die "apt-get source lammps failed"; }
+  SRC=/opt/src/$(tail -1 "$CACHE/lammps-src.txt" | tr -d /)
+  grep -q "LAMMPS_VERSION \"$LAMMPS_WANT\"" "$ROOT$SRC/src/version.h" ||
+    die "Debian's lammps source is $(grep LAMMPS_VERSION "$ROOT$SRC/src/version.h"), not $LAMMPS_WANT"
+  rm -rf "$ROOT$PREFIX" "$ROOT/opt/lammps-build"
+  # shellcheck disable=SC2086
+  in_root bash -euo pipefail -c "
+    cmake -S $SRC/cmake -B /opt/lammps-build $(echo $LAMMPS_CMAKE)
+    cmake --build /opt/lammps-build -j 2
+    cmake --install /opt/lammps-build
+    mkdir -p $PREFIX/python
+    cp -r $SRC/python/lammps $PREFIX/python/
+    ln -sfn $SRC $PREFIX/src-tree" >"$CACHE/lammps-build.log" 2>&1 ||
+    { tail -30 "$CACHE/lammps-build.log" >&2; die "LAMMPS build failed (log: $CACHE/lammps-build.log)"; }
+  echo "$LAMMPS_CMAKE" >"$LAMMPS_STAMP"
+fi
+T_LAMMPS=$((SECONDS - T0))
+log "LAMMPS ready ($T_LAMMPS s): $PREFIX in the root"
+
+# --- 3. the plugin, from a fresh copy of the working tree ------------------------------
+T0=$SECONDS
+rm -rf --one-file-system "$ROOT$WORK"
+mkdir -p "$ROOT$WORK"
+tar -C "$REPO" --exclude=./.git --exclude=./.venv --exclude=./build --exclude=./out \
+    --exclude=.pytest_cache --exclude=__pycache__ --exclude='*.egg-info' -cf - . |
+  tar -C "$ROOT$WORK" -xf -
+LANE_ENV=(
+  PYTHONPATH=$WORK/python:$PREFIX/python
+  LD_LIBRARY_PATH=$PREFIX/lib
+  SLM_PLUGIN=$WORK/build/slmplugin.so
+  SLM_LMP=$PREFIX/bin/lmp
+  SLM_MPIRUN=mpirun
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  OMPI_MCA_btl=self,sm
+  OMP_NUM_THREADS=1
+)
+in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
+  cd $WORK
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DSLM_LAMMPS=package \
+        -DLAMMPS_DIR=$PREFIX/lib/cmake/LAMMPS
+  cmake --build build -j 2" >"$OUT/openmpi-plugin-build.log" 2>&1 ||
+  { tail -30 "$OUT/openmpi-plugin-build.log" >&2; die "plugin build failed (log: $OUT/openmpi-plugin-build.log)"; }
+grep "USER-SLM:" "$OUT/openmpi-plugin-build.log" >&2 || true
+T_PLUGIN=$((SECONDS - T0))
+
+# --- 4. the fast test tier with Open MPI ---------------------------------------------
+T0=$SECONDS
+log "fast test tier in the root (Open MPI mpirun)"
+if ! in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
+    cd $WORK
+    python3 -m pytest -q -p no:cacheprovider -m 'not slow' tests" 2>&1 | tee "$OUT/openmpi-pytest.log"
+then
+  die "fast test tier failed in the Open MPI lane (log: $OUT/openmpi-pytest.log)"
+fi
+T_TESTS=$((SECONDS - T0))
+
+# --- 5. Stefan metrics for the comparison with the wheel lane -------------------------
+T0=$SECONDS
+if ! in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
+    cd $WORK && mkdir -p out
+    python3 -m lammps_slm.cli verify stefan --np 2 --quiet --out out/verify_stefan \
+            --json out/stefan_openmpi.json" 2>&1 | tee "$OUT/openmpi-stefan.log"
+then
+  die "slm verify stefan failed in the Open MPI lane (log: $OUT/openmpi-stefan.log)"
+fi
+cp "$ROOT$WORK/out/stefan_openmpi.json" "$OUT/stefan_openmpi.json"
+T_STEFAN=$((SECONDS - T0))
+
+log "done in $((SECONDS - T_START)) s (root $T_ROOT, LAMMPS $T_LAMMPS, plugin $T_PLUGIN," \
+    "tests $T_TESTS, stefan $T_STEFAN); metrics: $OUT/stefan_openmpi.json"
