@@ -132,15 +132,44 @@ T0=$SECONDS
 LAMMPS_STAMP="$ROOT$PREFIX/.slm-installed"
 if [ ! -f "$LAMMPS_STAMP" ] || [ "$(cat "$LAMMPS_STAMP")" != "$LAMMPS_CMAKE" ]; then
   log "building LAMMPS from Debian's source package (about 5 min on 2 cores)"
-  in_root bash -euo pipefail -c '
+  # Debian's source package: apt-get source (dpkg-source -x: the orig tarball, debian/ and
+  # its quilt patches). Some mirrors (proxies) serve the archives but not the .dsc; then the
+  # tarballs named in the signed Sources index are fetched and checked against their SHA256
+  # there, and unpacked as dpkg-source -x does.
+  in_root bash -euo pipefail -s >"$CACHE/lammps-source.log" 2>&1 <<'EOS' ||
     mkdir -p /opt/src && cd /opt/src
-    if ! ls -d lammps-*/src >/dev/null 2>&1; then
-      apt-get update -q >/dev/null
-      apt-get source -q lammps
+    [ -f lammps/src/version.h ] && exit 0
+    rm -rf lammps lammps-*/ unpack
+    apt-get update -q
+    if apt-get source -q lammps; then
+      mv lammps-*/ lammps
+      exit 0
     fi
-    ls -d lammps-*/ | head -1' >"$CACHE/lammps-src.txt" 2>"$CACHE/lammps-source.log" ||
-    { tail -20 "$CACHE/lammps-source.log" >&2; die "apt-get source lammps failed"; }
-  SRC=/opt/src/$(tail -1 "$CACHE/lammps-src.txt" | tr -d /)
+    echo "apt-get source failed; fetching the tarballs of the source package by hand"
+    # (--print-uris lists only the files missing in the current folder: ask from an empty one)
+    rm -rf empty && mkdir empty
+    (cd empty && apt-get source --print-uris -q lammps) | grep "^'" | grep -v "\.dsc' " >uris
+    rmdir empty
+    while read -r uri file size hash; do
+      uri=${uri//\'/}
+      if ! echo "${hash#SHA256:}  $file" | sha256sum -c --quiet 2>/dev/null; then
+        rm -f "$file"
+        /usr/lib/apt/apt-helper download-file "$uri" "$file" "$hash"
+      fi
+      echo "${hash#SHA256:}  $file" | sha256sum -c
+    done <uris
+    mkdir unpack
+    tar -C unpack -xf "$(awk '$2 ~ /orig.tar/ {print $2}' uris)"
+    mv unpack/* lammps && rmdir unpack
+    tar -C lammps -xf "$(awk '$2 ~ /debian.tar/ {print $2}' uris)"
+    cd lammps
+    sed -e 's/#.*//' -e '/^[[:space:]]*$/d' debian/patches/series | while read -r p opt; do
+      echo "applying debian/patches/$p"
+      patch ${opt:--p1} --no-backup-if-mismatch -s <"debian/patches/$p"
+    done
+EOS
+    { tail -20 "$CACHE/lammps-source.log" >&2; die "could not get Debian's lammps source (log: $CACHE/lammps-source.log)"; }
+  SRC=/opt/src/lammps
   grep -q "LAMMPS_VERSION \"$LAMMPS_WANT\"" "$ROOT$SRC/src/version.h" ||
     die "Debian's lammps source is $(grep LAMMPS_VERSION "$ROOT$SRC/src/version.h"), not $LAMMPS_WANT"
   rm -rf "$ROOT$PREFIX" "$ROOT/opt/lammps-build"
@@ -148,12 +177,16 @@ if [ ! -f "$LAMMPS_STAMP" ] || [ "$(cat "$LAMMPS_STAMP")" != "$LAMMPS_CMAKE" ]; 
   in_root bash -euo pipefail -c "
     cmake -S $SRC/cmake -B /opt/lammps-build $(echo $LAMMPS_CMAKE)
     cmake --build /opt/lammps-build -j 2
-    cmake --install /opt/lammps-build
-    mkdir -p $PREFIX/python
-    cp -r $SRC/python/lammps $PREFIX/python/
-    ln -sfn $SRC $PREFIX/src-tree" >"$CACHE/lammps-build.log" 2>&1 ||
+    cmake --install /opt/lammps-build" >"$CACHE/lammps-build.log" 2>&1 ||
     { tail -30 "$CACHE/lammps-build.log" >&2; die "LAMMPS build failed (log: $CACHE/lammps-build.log)"; }
   echo "$LAMMPS_CMAKE" >"$LAMMPS_STAMP"
+fi
+# its Python module (LAMMPS's install-python target builds a wheel with pip, which Debian's
+# python3 refuses outside a venv): the module folder of the same source tree, on PYTHONPATH
+PYMOD=$PREFIX/lib/python3/dist-packages
+if [ ! -f "$ROOT$PYMOD/lammps/core.py" ]; then
+  mkdir -p "$ROOT$PYMOD"
+  cp -r "$ROOT/opt/src/lammps/python/lammps" "$ROOT$PYMOD/"
 fi
 T_LAMMPS=$((SECONDS - T0))
 log "LAMMPS ready ($T_LAMMPS s): $PREFIX in the root"
@@ -166,7 +199,7 @@ tar -C "$REPO" --exclude=./.git --exclude=./.venv --exclude=./build --exclude=./
     --exclude=.pytest_cache --exclude=__pycache__ --exclude='*.egg-info' -cf - . |
   tar -C "$ROOT$WORK" -xf -
 LANE_ENV=(
-  PYTHONPATH=$WORK/python:$PREFIX/python
+  PYTHONPATH=$WORK/python:$PYMOD
   LD_LIBRARY_PATH=$PREFIX/lib
   SLM_PLUGIN=$WORK/build/slmplugin.so
   SLM_LMP=$PREFIX/bin/lmp

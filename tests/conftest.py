@@ -35,7 +35,7 @@ STEEL = ("material 1 density 7200 law mushy solidus 1679 liquidus 1727 latent 2.
          "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1")
 
 
-def block(n=6, dx=1e-4, boundary="p p p", dim=3):
+def block(n=6, dx=1e-4, boundary="p p p", dim=3, rho=7200):
     zhi = n if dim == 3 else 0.5
     cmds = [
         "units si",
@@ -47,7 +47,7 @@ def block(n=6, dx=1e-4, boundary="p p p", dim=3):
         f"region box block 0 {n} 0 {n} {-0.5 if dim == 2 else 0} {zhi}",
         "create_box 2 box",
         "create_atoms 1 box",
-        f"mass * {7200 * dx ** dim}",
+        f"mass * {rho * dx ** dim}",
         f"neighbor {0.1 * dx} bin",
     ]
     return cmds

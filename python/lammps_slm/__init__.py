@@ -14,7 +14,7 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 REPO = Path(__file__).resolve().parents[2]
-STYLES = {"fix": ["slm", "slm/temperature"], "pair": ["slm/conduction"]}
+STYLES = {"fix": ["slm", "slm/temperature", "slm/dt"], "pair": ["slm/conduction", "slm/flow"]}
 
 
 def plugin_path():

@@ -474,9 +474,8 @@ void FixSLM::pre_reverse(int, int)
 /* ----------------------------------------------------------------------
    kick-drift-kick (SPEC 2.6): liquid particles get half a kick and a drift,
    and vest = v + dt/2 a estimates v at the force evaluation (used by the
-   velocity-dependent terms); solids stay put with v = vest = 0. The density
-   of every material particle follows continuity (solids are dynamic
-   boundary particles: their density, hence pressure, reacts to the liquid).
+   velocity-dependent terms), and their density follows continuity; solids
+   stay put with v = vest = 0 (pair slm/flow gives them their wall pressure).
 ------------------------------------------------------------------------- */
 
 void FixSLM::initial_integrate(int)
@@ -495,8 +494,8 @@ void FixSLM::initial_integrate(int)
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    rho[i] += dtf * drho[i];
     if (state[i][COL_PHASE] > 0.5) {
+      rho[i] += dtf * drho[i];
       const double dtfm = dtf / mass[type[i]];
       for (int d = 0; d < 3; d++) {
         v[i][d] += dtfm * f[i][d];
@@ -530,15 +529,19 @@ void FixSLM::final_integrate()
   int bad = -1;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    rho[i] += dtf * drho[i];
     const double phase_old = state[i][COL_PHASE];
     if (phase_old > 0.5) {
+      rho[i] += dtf * drho[i];
       const double dtfm = dtf / mass[type[i]];
       for (int d = 0; d < 3; d++) v[i][d] += dtfm * f[i][d];
     }
     state[i][COL_H] += dt * dHdt[i];
     if (!std::isfinite(state[i][COL_H]) || !std::isfinite(rho[i])) bad = i;
     update_derived(i);
+    // a solid of a flowing material keeps its reference density, so that it
+    // starts at rest (P = 0) when it melts
+    const SLM::Material &m = mat[type[i]];
+    if (m.flow && state[i][COL_PHASE] < 0.5) rho[i] = m.rho_ref(state[i][COL_T]);
     if (state[i][COL_PHASE] != phase_old)
       for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
   }

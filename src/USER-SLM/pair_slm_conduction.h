@@ -7,24 +7,14 @@
 #ifndef LMP_PAIR_SLM_CONDUCTION_H
 #define LMP_PAIR_SLM_CONDUCTION_H
 
-#include "pair.h"
+#include "pair_slm.h"
 
 namespace LAMMPS_NS {
 
-class PairSLMConduction : public Pair {
+class PairSLMConduction : public PairSLM {
  public:
-  PairSLMConduction(class LAMMPS *);
-  ~PairSLMConduction() override;
+  PairSLMConduction(class LAMMPS *lmp) : PairSLM(lmp, "slm/conduction") {}
   void compute(int, int) override;
-  void settings(int, char **) override;
-  void coeff(int, char **) override;
-  void init_style() override;
-  double init_one(int, int) override;
-
- protected:
-  class FixSLM *hub;
-  double **cut_user;    // optional per-pair cutoff from pair_coeff, checked against 2h
-  void allocate();
 };
 
 }    // namespace LAMMPS_NS

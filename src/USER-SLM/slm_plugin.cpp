@@ -8,8 +8,10 @@
 #include "slm_plugin_api.h"
 
 #include "fix_slm.h"
+#include "fix_slm_dt.h"
 #include "fix_slm_temperature.h"
 #include "pair_slm_conduction.h"
+#include "pair_slm_flow.h"
 
 using namespace LAMMPS_NS;
 
@@ -46,9 +48,21 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMTemperature>;
   (*reg)(&plugin, lmp);
 
+  plugin.style = "fix";
+  plugin.name = "slm/dt";
+  plugin.info = "USER-SLM adaptive time step " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMDt>;
+  (*reg)(&plugin, lmp);
+
   plugin.style = "pair";
   plugin.name = "slm/conduction";
   plugin.info = "USER-SLM Cleary-Monaghan heat conduction " SLM_VERSION;
   plugin.creator.v1 = (lammpsplugin_factory1 *) &pair_creator<PairSLMConduction>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "pair";
+  plugin.name = "slm/flow";
+  plugin.info = "USER-SLM melt flow: continuity, EOS, Morris viscosity " SLM_VERSION;
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &pair_creator<PairSLMFlow>;
   (*reg)(&plugin, lmp);
 }

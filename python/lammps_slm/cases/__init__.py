@@ -1,5 +1,6 @@
-"""Verification cases: each module has NAME, DESCRIPTION and run(resolution, np, outdir)."""
+"""Verification cases: each module has NAME, DESCRIPTION, RESOLUTIONS and
+run(resolution, np_ranks, outdir, ...) returning metrics, references and verdict."""
 
-from . import stefan
+from . import hydrostatic, poiseuille, stefan, thermal_expansion
 
-CASES = {m.NAME: m for m in (stefan,)}
+CASES = {m.NAME: m for m in (stefan, hydrostatic, poiseuille, thermal_expansion)}

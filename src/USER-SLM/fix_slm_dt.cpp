@@ -1,0 +1,172 @@
+/* ----------------------------------------------------------------------
+   USER-SLM: fix slm/dt (see doc/fix_slm_dt.md)
+------------------------------------------------------------------------- */
+
+#include "fix_slm_dt.h"
+
+#include "atom.h"
+#include "error.h"
+#include "fix_slm.h"
+#include "group.h"
+#include "force.h"
+#include "modify.h"
+#include "output.h"
+#include "pair.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static const char *limit_names[FixSLMDt::NLIMIT] = {"acoustic", "viscous",  "capillary",
+                                                    "thermal",  "velocity", "acceleration"};
+
+FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), hub(nullptr), active(-1), dtmin(0.0), dtmax(0.0)
+{
+  if (narg < 4) error->all(FLERR, "Fix slm/dt: expected 'fix ID group slm/dt N [keyword value ...]'");
+  if (!utils::is_integer(arg[3]) || std::stol(arg[3]) < 1)
+    error->all(FLERR, "Fix slm/dt: N (steps between updates) must be a positive integer, got '{}'",
+               arg[3]);
+  nevery = std::stoi(arg[3]);
+  // coefficients of SPEC 2.7
+  const double def[NLIMIT] = {0.4, 0.125, 0.25, 0.125, 0.25, 0.25};
+  for (int k = 0; k < NLIMIT; k++) coef[k] = def[k], limit[k] = 0.0;
+
+  int iarg = 4;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    if (iarg + 1 >= narg) error->all(FLERR, "Fix slm/dt: keyword {} needs a value", kw);
+    const char *v = arg[iarg + 1];
+    if (!utils::is_double(v))
+      error->all(FLERR, "Fix slm/dt: keyword {} expects a number, got '{}'", kw, v);
+    const double val = std::stod(v);
+    int k = 0;
+    while (k < NLIMIT && kw != limit_names[k]) k++;
+    if (k < NLIMIT) {
+      if (!(val > 0.0)) error->all(FLERR, "Fix slm/dt: keyword {} value {} must be > 0", kw, v);
+      coef[k] = val;
+    } else if (kw == "min") {
+      if (!(val > 0.0)) error->all(FLERR, "Fix slm/dt: keyword min value {} must be > 0", v);
+      dtmin = val;
+    } else if (kw == "max") {
+      if (!(val > 0.0)) error->all(FLERR, "Fix slm/dt: keyword max value {} must be > 0", v);
+      dtmax = val;
+    } else {
+      error->all(FLERR, "Fix slm/dt: unknown keyword '{}'", kw);
+    }
+    iarg += 2;
+  }
+  if (dtmin > 0.0 && dtmax > 0.0 && dtmin > dtmax)
+    error->all(FLERR, "Fix slm/dt: min {} is larger than max {}", dtmin, dtmax);
+
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 2 + NLIMIT;
+  global_freq = 1;
+  extscalar = 0;
+  extvector = 0;
+}
+
+int FixSLMDt::setmask()
+{
+  return END_OF_STEP;
+}
+
+void FixSLMDt::init()
+{
+  hub = FixSLM::find(lmp, "Fix slm/dt");
+}
+
+void FixSLMDt::setup(int)
+{
+  reset();
+}
+
+void FixSLMDt::end_of_step()
+{
+  reset();
+}
+
+/* ----------------------------------------------------------------------
+   acoustic, viscous, capillary, velocity, acceleration: over liquid
+   particles of the group (they are the only ones that move); thermal: over
+   all of them, with c_p(T) and chi(T) at the particle's temperature
+------------------------------------------------------------------------- */
+
+void FixSLMDt::reset()
+{
+  const double BIG = std::numeric_limits<double>::max();
+  const double h = hub->h;
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  const double *rho = atom->rho;
+  const double *mass = atom->mass;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **state = hub->state;
+
+  // local minima of each limit (BIG = not active), then a global MIN
+  double lmin[NLIMIT];
+  for (int k = 0; k < NLIMIT; k++) lmin[k] = BIG;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit) || !hub->has_material(type[i])) continue;
+    const SLM::Material &m = hub->material(type[i]);
+    const double T = state[i][FixSLM::COL_T];
+    const double cond = m.conductivity(T);
+    if (cond > 0.0)
+      lmin[THERMAL] = std::min(lmin[THERMAL], rho[i] * m.heat_capacity(T) * h * h / cond);
+    if (state[i][FixSLM::COL_PHASE] < 0.5 || !m.flow) continue;
+    lmin[ACOUSTIC] = std::min(lmin[ACOUSTIC], h / m.sound);
+    lmin[VISCOUS] = std::min(lmin[VISCOUS], h * h * rho[i] / m.mu);
+    if (m.sigma > 0.0)
+      lmin[CAPILLARY] = std::min(lmin[CAPILLARY], std::sqrt(rho[i] * h * h * h / (2.0 * M_PI * m.sigma)));
+    const double vmax = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    if (vmax > 0.0) lmin[VELOCITY] = std::min(lmin[VELOCITY], h / vmax);
+    const double amax =
+        std::sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / mass[type[i]];
+    if (amax > 0.0) lmin[ACCELERATION] = std::min(lmin[ACCELERATION], std::sqrt(h / amax));
+  }
+  double gmin[NLIMIT];
+  MPI_Allreduce(lmin, gmin, NLIMIT, MPI_DOUBLE, MPI_MIN, world);
+
+  double dt = BIG;
+  active = -1;
+  for (int k = 0; k < NLIMIT; k++) {
+    limit[k] = gmin[k] < BIG ? coef[k] * gmin[k] : 0.0;
+    if (limit[k] > 0.0 && limit[k] < dt) {
+      dt = limit[k];
+      active = k;
+    }
+  }
+  if (active < 0) error->all(FLERR, "Fix slm/dt {}: no time-step limit applies to group {}", id, group->names[igroup]);
+  if (dtmax > 0.0 && dt > dtmax) dt = dtmax;
+  if (dtmin > 0.0 && dt < dtmin) dt = dtmin;
+  if (dt == update->dt) return;
+
+  // account the elapsed time at the old step, then switch
+  update->update_time();
+  update->dt = dt;
+  update->dt_default = 0;
+  if (force->pair) force->pair->reset_dt();
+  for (auto &ifix : modify->get_fix_list()) ifix->reset_dt();
+  output->reset_dt();
+}
+
+double FixSLMDt::compute_scalar()
+{
+  return update->dt;
+}
+
+// [dt, active limit (1 acoustic .. 6 acceleration, 0 none), the six limits (0: inactive)]
+double FixSLMDt::compute_vector(int n)
+{
+  if (n == 0) return update->dt;
+  if (n == 1) return active + 1;
+  return limit[n - 2];
+}

@@ -1,0 +1,37 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SLM: fix slm/dt, the adaptive time step of SPEC 2.7: the smallest
+   of the acoustic, viscous, capillary, thermal, velocity and acceleration
+   limits, recomputed every N steps.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_FIX_SLM_DT_H
+#define LMP_FIX_SLM_DT_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixSLMDt : public Fix {
+ public:
+  enum { ACOUSTIC = 0, VISCOUS, CAPILLARY, THERMAL, VELOCITY, ACCELERATION, NLIMIT };
+
+  FixSLMDt(class LAMMPS *, int, char **);
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void end_of_step() override;
+  double compute_scalar() override;
+  double compute_vector(int) override;
+
+ private:
+  class FixSLM *hub;
+  double coef[NLIMIT];
+  double limit[NLIMIT];    // last computed limits (0: not active)
+  int active;              // index of the smallest limit
+  double dtmin, dtmax;
+  void reset();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,188 @@
+"""Melt flow (issue 3): verification cases at CI resolution and flow invariants."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import lammps_slm
+from conftest import block, run_lines
+
+# a liquid and a solid with the same fluid properties (constant laws: phase fixed)
+FLUID = ("density 1000 law constant cp 4000 k 0.6 state {state} "
+         "viscosity 0.1 sound_speed 2 beta 0 T_ref 300")
+
+
+def verify(case, tmp_path, np_=2):
+    js = tmp_path / f"{case}.json"
+    # exit status 1 means "a criterion failed": the tests assert the metrics themselves
+    r = subprocess.run([sys.executable, "-m", "lammps_slm.cli", "verify", case, "--np",
+                        str(np_), "--quiet", "--out", str(tmp_path / case), "--json", str(js)])
+    assert r.returncode in (0, 1)
+    return json.loads(js.read_text())
+
+
+@pytest.mark.mpi
+def test_hydrostatic_pressure(tmp_path):
+    """3-D column in a solid container, settled from uniform density: P vs depth
+    matches rho g depth (relative L2 <= 2 %, issue 3), and the kinetic energy has
+    decayed (a dissipative system at rest: the late KE is far below its peak)."""
+    m = verify("hydrostatic", tmp_path)["metrics"]
+    assert m["pressure_l2_rel_error"] <= 0.02
+    assert m["ke_final_over_peak"] < 1e-3
+
+
+@pytest.mark.mpi
+def test_poiseuille_profiles(tmp_path):
+    """Velocity profile vs the series solution, L2 <= 2 % at t = 0.05, 0.2 s
+    (spin-up) and 2 s (steady), ny = 20; the error falls with resolution."""
+    r = verify("poiseuille", tmp_path, np_=1)
+    m = r["metrics"]
+    for t in ("0.05", "0.2", "2"):
+        assert m[f"l2_rel_error_t{t}"] <= 0.02
+        assert m[f"l2_rel_error_ny40_t{t}"] < m[f"l2_rel_error_ny10_t{t}"]
+        assert m[f"convergence_order_t{t}"] > 0.5
+
+
+@pytest.mark.mpi
+def test_thermal_expansion(tmp_path):
+    """Free liquid block heated by 100 K with beta = 1e-5 1/K: the interior's volume
+    grows by beta dT within 5 % (issue 3)."""
+    m = verify("thermal_expansion", tmp_path)["metrics"]
+    assert m["rel_error_vs_beta_dT"] <= 0.05
+
+
+def _liquid_block(lmp, n=6, extra=""):
+    run_lines(lmp, block(n, boundary="s s s", rho=1000))
+    run_lines(lmp, [f"fix hub all slm h 1.5e-4 temperature 300 material 1 "
+                    f"{FLUID.format(state='liquid')} {extra}",
+                    "pair_style slm/flow", "pair_coeff * *"])
+
+
+def test_momentum_of_isolated_drop_conserved(lmp):
+    """No walls, no gravity, random velocities: pairwise antisymmetric forces keep
+    the total momentum to round-off (relative to sum m|v|), mass is exact."""
+    _liquid_block(lmp)
+    run_lines(lmp, ["velocity all create 1.0 4928 dist gaussian",
+                    "variable px equal mass(all)*vcm(all,x)",
+                    "variable py equal mass(all)*vcm(all,y)",
+                    "variable pz equal mass(all)*vcm(all,z)",
+                    "timestep 2e-5", "run 0"])
+    v = lmp.numpy.extract_atom("v")[:lmp.extract_global("nlocal")].copy()
+    m = 1000 * 1e-12
+    scale = m * np.abs(v).sum()
+    p0 = np.array([lmp.extract_variable(k) for k in ("px", "py", "pz")])
+    natoms = lmp.get_natoms()
+    lmp.command("run 500")
+    p1 = np.array([lmp.extract_variable(k) for k in ("px", "py", "pz")])
+    assert scale > 0
+    assert np.max(np.abs(p1 - p0)) <= 1e-13 * scale
+    assert lmp.get_natoms() == natoms
+    v1 = lmp.numpy.extract_atom("v")[:lmp.extract_global("nlocal")]
+    assert np.abs(v1).sum() < np.abs(v).sum()    # viscosity dissipates
+
+
+def test_walls_hold_liquid_pool(lmp):
+    """A liquid pool in a steel container kept below its solidus, under gravity
+    for 10 000 steps: no liquid particle leaves the container's hollow."""
+    dx = 1e-4
+    run_lines(lmp, [
+        "units si", "atom_style sph", "boundary f f f", "atom_modify map array",
+        f"lattice sc {dx} origin 0.5 0.5 0.5",
+        "region box block -3 9 -3 9 -3 12", "create_box 2 box",
+        "region liquid block 0 6 0 6 0 6",
+        "region outer block -3 9 -3 9 -3 10",
+        "region hole block 0 6 0 6 0 INF side out",
+        "region walls intersect 2 outer hole",
+        "create_atoms 2 region liquid", "create_atoms 1 region walls",
+        f"mass * {1000 * dx ** 3}", f"neighbor {0.1 * dx} bin",
+        "group liquid type 2",
+        "fix hub all slm h 1.5e-4 temperature 300 "
+        "material 1 density 1000 law mushy solidus 1679 liquidus 1727 latent 2.69e5 "
+        "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1 "
+        "viscosity 0.1 sound_speed 2 beta 0 T_ref 300 "
+        f"material 2 {FLUID.format(state='liquid')}",
+        "pair_style hybrid/overlay slm/flow slm/conduction",
+        "pair_coeff * * slm/flow", "pair_coeff * * slm/conduction",
+        "fix g all gravity 9.81 vector 0 0 -1",
+        "timestep 2.5e-5",
+        "variable out atom (type==2)*((x<0)||(x>6e-4)||(y<0)||(y>6e-4)||(z<0))",
+        "compute out all reduce sum v_out",
+        "thermo_style custom step c_out", "thermo 1000",
+        "run 0"])
+    natoms = lmp.get_natoms()
+    lmp.command("run 10000")
+    st = lammps_slm.state(lmp)
+    x = st["x"]
+    liq = lmp.numpy.extract_atom("type")[:lmp.extract_global("nlocal")].copy()[np.argsort(
+        lmp.numpy.extract_atom("id")[:lmp.extract_global("nlocal")])] == 2
+    assert lmp.extract_compute("out", 0, 0) == 0
+    inside = ((x[liq, 0] > 0) & (x[liq, 0] < 6e-4) & (x[liq, 1] > 0) & (x[liq, 1] < 6e-4)
+              & (x[liq, 2] > 0))
+    assert inside.all()
+    assert lmp.get_natoms() == natoms
+    assert np.all(st["phase"][~liq] == 0)    # the container stayed solid
+
+
+@pytest.mark.parametrize("limit", ["acoustic", "viscous", "capillary", "thermal", "velocity",
+                                   "acceleration"])
+def test_dt_picks_the_smallest_limit(lmp, limit):
+    """Each limit of SPEC 2.7 made the smallest in turn: fix slm/dt reports it as
+    active and sets dt = coefficient * limit computed here from the inputs."""
+    h, rho, cp, k, mu, c, sigma, vel, g = 1.5e-4, 1000.0, 4000.0, 0.6, 1e-3, 2.0, 0.0, 0.0, 0.0
+    if limit == "acoustic":
+        c = 50.0
+    elif limit == "viscous":
+        mu = 50.0
+    elif limit == "capillary":
+        sigma = 5e3
+    elif limit == "thermal":
+        k = 5e4
+    elif limit == "velocity":
+        vel = 300.0
+    elif limit == "acceleration":
+        g = 1e7
+    mat = (f"density {rho} law constant cp {cp} k {k} state liquid viscosity {mu} "
+           f"sound_speed {c} beta 0 T_ref 300" + (f" surface_tension {sigma}" if sigma else ""))
+    run_lines(lmp, block(4, boundary="s s s", rho=1000))
+    run_lines(lmp, [f"fix hub all slm h {h} temperature 300 material 1 {mat}",
+                    "pair_style slm/flow", "pair_coeff * *",
+                    f"velocity all set {vel} 0 0 units box",
+                    f"fix g all gravity {g} vector 0 0 -1",
+                    "fix dt all slm/dt 1", "run 0"])
+    expect = {"acoustic": 0.4 * h / c, "viscous": 0.125 * h * h * rho / mu,
+              "thermal": 0.125 * rho * cp * h * h / k}
+    if sigma:
+        expect["capillary"] = 0.25 * np.sqrt(rho * h ** 3 / (2 * np.pi * sigma))
+    if vel:
+        expect["velocity"] = 0.25 * h / vel
+    if g:
+        expect["acceleration"] = 0.25 * np.sqrt(h / g)
+    names = ["acoustic", "viscous", "capillary", "thermal", "velocity", "acceleration"]
+    active = int(lmp.extract_fix("dt", 0, 1, 1))
+    assert names[active - 1] == limit
+    dt = lmp.extract_fix("dt", 0, 0)
+    assert dt == lmp.extract_global("dt")
+    if limit == "acceleration":
+        # the pair forces add to gravity; gravity dominates by construction
+        assert abs(dt - expect[limit]) <= 1e-3 * expect[limit]
+    else:
+        assert abs(dt - expect[limit]) <= 1e-12 * expect[limit]
+    assert min(expect.values()) == expect[limit]
+
+
+def test_dt_adapts_and_time_accumulates(lmp):
+    """With a growing velocity the step shrinks; 'time' integrates the varying dt."""
+    _liquid_block(lmp, 4)
+    run_lines(lmp, ["fix g all gravity 5e4 vector 0 0 -1",
+                    "fix dt all slm/dt 1", "variable t equal time",
+                    "fix sum all ave/time 1 1 1 v_t", "run 0"])
+    dt0 = lmp.extract_global("dt")
+    total = 0.0
+    for _ in range(50):
+        total += lmp.extract_global("dt")
+        lmp.command("run 1")
+    assert lmp.extract_global("dt") < dt0
+    assert abs(lmp.extract_variable("t") - total) <= 1e-12 * total
