@@ -3,6 +3,8 @@
 # Debian 13's own source package with Debian's Open MPI, in a debootstrapped trixie root.
 #
 #   .ci/openmpi-lane.sh            (as root; called by .ci/run after the wheel lane)
+#   .ci/openmpi-lane.sh CMD ARGS   stages 1-3, then CMD in the root's copy of the clone
+#                                  with the lane's environment (instead of stages 4-5)
 #
 # Stages, each cached under $SLM_TRIXIE_CACHE (default /var/tmp/user-slm-trixie, outside
 # the clone) and redone only when missing or when its recipe below changes:
@@ -216,6 +218,13 @@ in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
   { tail -30 "$OUT/openmpi-plugin-build.log" >&2; die "plugin build failed (log: $OUT/openmpi-plugin-build.log)"; }
 grep "USER-SLM:" "$OUT/openmpi-plugin-build.log" >&2 || true
 T_PLUGIN=$((SECONDS - T0))
+
+# a developer's command instead of stages 4-5: .ci/openmpi-lane.sh CMD ARGS...
+if [ $# -gt 0 ]; then
+  log "running in the root ($WORK): $*"
+  in_root "${LANE_ENV[@]}" bash -c 'cd "$0" && exec "$@"' "$WORK" "$@"
+  exit
+fi
 
 # --- 4. the fast test tier with Open MPI ---------------------------------------------
 T0=$SECONDS

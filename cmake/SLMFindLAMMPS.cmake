@@ -119,8 +119,15 @@ elseif(_route STREQUAL "package")
   find_package(MPI REQUIRED COMPONENTS CXX)
   set(_mpi_includes "${MPI_CXX_INCLUDE_DIRS}")
   get_target_property(SLM_LAMMPS_LIBRARY LAMMPS::lammps LOCATION)
-  string(REGEX MATCH "^([0-9]+)\\.([0-9]+)\\.([0-9]+)" _m "${LAMMPS_VERSION}")
-  math(EXPR SLM_LAMMPS_VERSION_NUMBER "${CMAKE_MATCH_1} * 10000 + ${CMAKE_MATCH_2} * 100 + ${CMAKE_MATCH_3}")
+  if(LAMMPS_VERSION MATCHES "^2[0-9][0-9][0-9][01][0-9][0-3][0-9]$")
+    # a CMake install of LAMMPS: LAMMPSConfigVersion.cmake says YYYYMMDD
+    set(SLM_LAMMPS_VERSION_NUMBER "${LAMMPS_VERSION}")
+  elseif(LAMMPS_VERSION MATCHES "^([0-9]+)\\.([0-9]+)\\.([0-9]+)")
+    math(EXPR SLM_LAMMPS_VERSION_NUMBER "${CMAKE_MATCH_1} * 10000 + ${CMAKE_MATCH_2} * 100 + ${CMAKE_MATCH_3}")
+  else()
+    message(FATAL_ERROR "USER-SLM: cannot read the LAMMPS version '${LAMMPS_VERSION}' "
+                        "reported by ${LAMMPS_DIR}")
+  endif()
 
 elseif(_route STREQUAL "source")
   if(NOT EXISTS "${LAMMPS_SOURCE_DIR}/src/lammps.h")

@@ -150,6 +150,58 @@ CASES.update({
 })
 
 
+FLOWMAT = ("material 1 density 7200 law constant cp 500 k 20 state liquid "
+           "viscosity 6e-3 sound_speed 10 beta 1e-5 T_ref 300")
+FLOWHUB = f"fix hub all slm h 1.5e-4 temperature 1500 {FLOWMAT}"
+FLOWPAIR = ["pair_style slm/flow", "pair_coeff * *"]
+CASES.update({
+    # --- flow keywords of the material
+    "viscosity_without_sound": ([], ["fix hub all slm h 1e-4 " + mat(viscosity="1e-3")],
+                                ["material 1", "viscosity and sound_speed", "together"]),
+    "sound_without_viscosity": ([], ["fix hub all slm h 1e-4 " + mat(sound_speed="10")],
+                                ["material 1", "viscosity and sound_speed"]),
+    "viscosity_negative": ([], ["fix hub all slm h 1e-4 " + mat(viscosity="-1", sound_speed="10")],
+                           ["material 1", "keyword viscosity", "-1", "> 0"]),
+    "sound_speed_zero": ([], ["fix hub all slm h 1e-4 " + mat(viscosity="1e-3", sound_speed="0")],
+                         ["material 1", "keyword sound_speed", "0", "> 0"]),
+    "flow_without_beta": ([], ["fix hub all slm h 1e-4 " + mat(viscosity="1e-3", sound_speed="10")],
+                          ["material 1", "needs beta and T_ref"]),
+    "beta_negative": ([], ["fix hub all slm h 1e-4 " + mat(viscosity="1e-3", sound_speed="10",
+                                                            beta="-1e-5", T_ref="300")],
+                      ["material 1", "keyword beta", "-1e-5", ">= 0"]),
+    "beta_without_flow": ([], ["fix hub all slm h 1e-4 " + mat(beta="1e-5", T_ref="300")],
+                          ["material 1", "beta and T_ref need", "viscosity and sound_speed"]),
+    "T_ref_not_number": ([], ["fix hub all slm h 1e-4 " + mat(viscosity="1e-3", sound_speed="10",
+                                                               beta="0", T_ref="room")],
+                         ["material 1", "keyword T_ref", "'room'"]),
+    "surface_tension_negative": ([], ["fix hub all slm h 1e-4 " + mat(surface_tension="-1")],
+                                 ["material 1", "keyword surface_tension", "-1", ">= 0"]),
+    # --- pair slm/flow
+    "flow_no_hub": ([], FLOWPAIR + ["run 0"], ["slm/flow", "requires fix slm"]),
+    "flow_material_without_flow": ([HUB], FLOWPAIR + ["run 0"],
+                                   ["slm/flow", "type 1", "no flow properties"]),
+    "flow_args": ([FLOWHUB], ["pair_style slm/flow 1"], ["slm/flow", "no arguments", "'1'"]),
+    "flow_coeff_types": ([FLOWHUB, "pair_style slm/flow"], ["pair_coeff 1 2"],
+                         ["slm/flow", "pair_coeff * *", "'1 2'"]),
+    "flow_cutoff_mismatch": ([FLOWHUB, "pair_style slm/flow"], ["pair_coeff * * 1e-4", "run 0"],
+                             ["slm/flow", "cutoff 0.0001", "2h = 0.0003"]),
+    # --- fix slm/dt
+    "dt_no_N": ([FLOWHUB], ["fix dt all slm/dt"], ["slm/dt", "N"]),
+    "dt_N_zero": ([FLOWHUB], ["fix dt all slm/dt 0"], ["slm/dt", "positive integer", "'0'"]),
+    "dt_N_float": ([FLOWHUB], ["fix dt all slm/dt 2.5"], ["slm/dt", "positive integer", "'2.5'"]),
+    "dt_unknown_keyword": ([FLOWHUB], ["fix dt all slm/dt 1 sonic 0.3"], ["slm/dt", "'sonic'"]),
+    "dt_coef_negative": ([FLOWHUB], ["fix dt all slm/dt 1 acoustic -0.3"],
+                         ["slm/dt", "acoustic", "-0.3", "> 0"]),
+    "dt_coef_no_value": ([FLOWHUB], ["fix dt all slm/dt 1 viscous"],
+                         ["slm/dt", "viscous", "needs a value"]),
+    "dt_coef_not_number": ([FLOWHUB], ["fix dt all slm/dt 1 thermal big"],
+                           ["slm/dt", "thermal", "'big'"]),
+    "dt_min_above_max": ([FLOWHUB], ["fix dt all slm/dt 1 min 1e-5 max 1e-6"],
+                         ["slm/dt", "min 1e-05", "max 1e-06"]),
+    "dt_no_hub": ([], ["fix dt all slm/dt 1", "run 0"], ["slm/dt", "requires fix slm"]),
+})
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_bad_input_is_a_clear_error(name):
     setup, bad, fragments = CASES[name]

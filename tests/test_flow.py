@@ -152,7 +152,7 @@ def test_dt_picks_the_smallest_limit(lmp, limit):
                     f"velocity all set {vel} 0 0 units box",
                     f"fix g all gravity {g} vector 0 0 -1",
                     "fix dt all slm/dt 1", "run 0"])
-    expect = {"acoustic": 0.4 * h / c, "viscous": 0.125 * h * h * rho / mu,
+    expect = {"acoustic": 0.25 * h / c, "viscous": 0.125 * h * h * rho / mu,
               "thermal": 0.125 * rho * cp * h * h / k}
     if sigma:
         expect["capillary"] = 0.25 * np.sqrt(rho * h ** 3 / (2 * np.pi * sigma))

@@ -10,8 +10,8 @@ import pytest
 import lammps_slm
 from lammps_slm.run import is_wrapper, lmp_command
 
-EXPECTED = ["fix style plugin slm", "fix style plugin slm/temperature",
-            "pair style plugin slm/conduction"]
+EXPECTED = [f"{cat} style plugin {name}" for cat, names in lammps_slm.STYLES.items()
+            for name in names]
 
 
 def test_plugin_file_and_styles(lmp):

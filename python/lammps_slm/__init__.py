@@ -72,14 +72,37 @@ def lmp_env(env=None, wrapper=False):
     """
     env = dict(os.environ if env is None else env)
     if not wrapper:
-        env["LAMMPS_PLUGIN_PATH"] = os.pathsep.join(
-            p for p in [str(plugin_path().parent), env.get("LAMMPS_PLUGIN_PATH", "")] if p)
+        env["LAMMPS_PLUGIN_PATH"] = _plugin_search_path(env.get("LAMMPS_PLUGIN_PATH", ""))
     d = mpi_libdir()
     if d is not None:
         env["LD_LIBRARY_PATH"] = os.pathsep.join(
             p for p in [str(d), env.get("LD_LIBRARY_PATH", "")] if p)
     env.setdefault("OMP_NUM_THREADS", "1")
     return env
+
+
+def _plugin_search_path(current):
+    """LAMMPS_PLUGIN_PATH with the plugin's folder first, each folder once."""
+    folders = [str(plugin_path().parent)] + [p for p in current.split(os.pathsep) if p]
+    return os.pathsep.join(dict.fromkeys(folders))
+
+
+def _lammps_class():
+    """lammps.lammps, or for LAMMPS Python modules before 22 Jul 2025 (which read only
+    the first 99 characters of an error message) a subclass that reads the whole message."""
+    import lammps
+    from lammps import core
+    if hasattr(core, "LMP_BUFSIZE"):
+        return lammps.lammps
+
+    class _lammps(lammps.lammps):
+        @property
+        def _lammps_exception(self):
+            buf = ctypes.create_string_buffer(4096)
+            kind = self.lib.lammps_get_last_error_message(self.lmp, buf, 4096)
+            msg = buf.value.decode().strip()
+            return core.MPIAbortException(msg) if kind == 2 else Exception(msg)
+    return _lammps
 
 
 def check_plugin(lmp):
@@ -91,12 +114,17 @@ def check_plugin(lmp):
 
 
 def lammps(cmdargs=None, **kwargs):
-    """A lammps.lammps instance with the USER-SLM plugin loaded and verified."""
+    """A lammps.lammps instance with the USER-SLM plugin loaded and verified.
+
+    The plugin's folder is put on this process's LAMMPS_PLUGIN_PATH, so LAMMPS loads it
+    when the instance is created and again after 'clear' (LAMMPS before 22 Jul 2025
+    unloads every plugin on 'clear' and reloads only those on LAMMPS_PLUGIN_PATH).
+    """
     preload_mpi()
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from lammps import lammps as _lammps
+    os.environ["LAMMPS_PLUGIN_PATH"] = _plugin_search_path(os.environ.get("LAMMPS_PLUGIN_PATH", ""))
     args = ["-log", "none", "-screen", "none"] if cmdargs is None else list(cmdargs)
-    lmp = _lammps(cmdargs=args, **kwargs)
+    lmp = _lammps_class()(cmdargs=args, **kwargs)
     if not all(lmp.has_style(c, n) for c, ns in STYLES.items() for n in ns):
         lmp.command(f"plugin load {plugin_path()}")
     check_plugin(lmp)

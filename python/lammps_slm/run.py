@@ -107,21 +107,25 @@ def read_dump(path):
 def read_thermo(log):
     """Thermo rows of the last run in a log file: {column: numpy array}."""
     import numpy as np
-    header, rows = None, []
+    runs, header, rows = [], None, []
     with open(log) as f:
         for line in f:
             s = line.split()
             if s and s[0] == "Step":
                 header, rows = s, []
             elif header and s and s[0] == "Loop":
-                break
+                runs.append((header, rows))
+                header = None
             elif header and len(s) == len(header):
                 try:
                     rows.append([float(v) for v in s])
                 except ValueError:
                     pass
-    if header is None:
+    if header is not None:    # a run still going (or killed): its rows so far
+        runs.append((header, rows))
+    if not runs:
         raise LammpsError(f"no thermo output in {log}")
+    header, rows = runs[-1]
     data = np.array(rows)
     return {c: data[:, k] for k, c in enumerate(header)}
 

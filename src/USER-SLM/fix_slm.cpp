@@ -302,14 +302,6 @@ void FixSLM::init()
   tinit.init(lmp, "Fix slm keyword temperature");
   check_materials();
   apply_initial_state();
-
-  // vest must be valid before the setup's borders() copies it to ghosts
-  // (the built-in fix sph leaves it stale there, which breaks rank invariance)
-  double **v = atom->v;
-  double **vest = atom->vest;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit)
-      for (int d = 0; d < 3; d++) vest[i][d] = state[i][COL_PHASE] > 0.5 ? v[i][d] : 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -354,6 +346,8 @@ void FixSLM::apply_initial_state()
   const int *mask = atom->mask;
   const int *type = atom->type;
   double *rho = atom->rho;
+  double **v = atom->v;
+  double **vest = atom->vest;
 
   int need = 0;
   for (int i = 0; i < nlocal; i++)
@@ -378,6 +372,12 @@ void FixSLM::apply_initial_state()
     set_temperature(i, tbuf[i]);
     // a density set by the user (set sph/rho, data file) is kept
     if (rho[i] == 0.0) rho[i] = mat[type[i]].rho_ref(tbuf[i]);
+    // the predictors used by the first force evaluation: the state itself. Set
+    // here, before setup's borders() copies them to ghosts (the built-in fix sph
+    // leaves vest stale there, which breaks rank invariance); later runs keep
+    // the predictors of the last step, so that run N; run M equals run N+M
+    state[i][COL_RHOE] = rho[i];
+    for (int d = 0; d < 3; d++) vest[i][d] = state[i][COL_PHASE] > 0.5 ? v[i][d] : 0.0;
   }
   int anybad;
   MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
@@ -446,7 +446,6 @@ void FixSLM::ensure_ghosts()
   const int nall = atom->nlocal + atom->nghost;
   const int *type = atom->type;
   const double *mass = atom->mass;
-  const double *rho = atom->rho;
   for (int i = 0; i < nall; i++) {
     const SLM::Material &m = mat[type[i]];
     double *row = tk[i];
@@ -454,8 +453,10 @@ void FixSLM::ensure_ghosts()
     const bool none = m.law == SLM::LAW_NONE;
     row[TK_T] = none ? 0.0 : state[i][COL_T];
     row[TK_K] = none ? 0.0 : m.conductivity(state[i][COL_T]);
-    row[TK_VOL] = none ? 0.0 : mass[type[i]] / rho[i];
-    row[TK_IRHO] = none ? 0.0 : 1.0 / rho[i];
+    // the density predicted for this force evaluation (= rho without flow)
+    const double rhoe = state[i][COL_RHOE];
+    row[TK_VOL] = none ? 0.0 : mass[type[i]] / rhoe;
+    row[TK_IRHO] = none ? 0.0 : 1.0 / rhoe;
   }
 }
 
@@ -472,16 +473,27 @@ void FixSLM::pre_reverse(int, int)
 }
 
 /* ----------------------------------------------------------------------
-   kick-drift-kick (SPEC 2.6): liquid particles get half a kick and a drift,
-   and vest = v + dt/2 a estimates v at the force evaluation (used by the
-   velocity-dependent terms), and their density follows continuity; solids
-   stay put with v = vest = 0 (pair slm/flow gives them their wall pressure).
+   one step (SPEC 2.6), split so that every force evaluation sees positions
+   and temperatures of the same time level (which also makes run N; run M
+   identical to run N+M and restarts exact):
+   initial_integrate: H += dt dH/dt (the rates of the last evaluation), T,
+     f_L and phase from H; then kick-drift for liquid particles
+   final_integrate:   second half kick of the liquid
+   A particle that changes phase restarts with v = 0 (a new liquid particle
+   skips the first half kick: its last force was that of a wall particle).
+   The forces of the coming evaluation need v and rho at the end of the step,
+   which velocity Verlet only has at half steps: vest = v + dt/2 a and
+   rho_e = rho + dt/2 drho predict them. Evaluating P at the half-step density
+   instead lags the acoustic restoring force by dt/2, which pumps energy into
+   sound waves at low viscosity (a steel melt, mu = 6 mPa s, blew up at
+   0.2 h/c). Solids stay put with v = vest = 0 and rho = rho0(T) (pair
+   slm/flow gives them their wall pressure).
 ------------------------------------------------------------------------- */
 
 void FixSLM::initial_integrate(int)
 {
-  const double dtf = 0.5 * update->dt * force->ftm2v;
-  const double dtv = update->dt;
+  const double dt = update->dt;
+  const double dtf = 0.5 * dt * force->ftm2v;
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
@@ -492,63 +504,59 @@ void FixSLM::initial_integrate(int)
   const int *type = atom->type;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
+  int bad = -1;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (state[i][COL_PHASE] > 0.5) {
+    const double phase_old = state[i][COL_PHASE];
+    state[i][COL_H] += dt * dHdt[i];
+    if (!std::isfinite(state[i][COL_H]) || !std::isfinite(rho[i])) bad = i;
+    update_derived(i);
+    const bool liquid = state[i][COL_PHASE] > 0.5;
+    const bool switched = state[i][COL_PHASE] != phase_old;
+    if (!liquid) {
+      const SLM::Material &m = mat[type[i]];
+      if (m.flow) rho[i] = m.rho_ref(state[i][COL_T]);
+      state[i][COL_RHOE] = rho[i];
+      for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
+    } else if (switched) {
+      state[i][COL_RHOE] = rho[i];
+      for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
+    } else {
       rho[i] += dtf * drho[i];
+      state[i][COL_RHOE] = rho[i] + dtf * drho[i];
       const double dtfm = dtf / mass[type[i]];
       for (int d = 0; d < 3; d++) {
         v[i][d] += dtfm * f[i][d];
         vest[i][d] = v[i][d] + dtfm * f[i][d];
-        x[i][d] += dtv * v[i][d];
+        x[i][d] += dt * v[i][d];
       }
-    } else {
-      for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
     }
   }
+  if (bad >= 0)
+    error->one(FLERR, "Fix slm: non-finite enthalpy or density of atom {} at step {} "
+               "(time step too large? see fix slm/dt)", atom->tag[bad], update->ntimestep);
+  ghosts_stale = 1;
 }
 
-/* ----------------------------------------------------------------------
-   second half kick, then the explicit enthalpy update and T, f_L, phase
-   from H (SPEC 2.6); a particle that changes phase restarts with v = 0
-------------------------------------------------------------------------- */
+/* ---------------------------------------------------------------------- */
 
 void FixSLM::final_integrate()
 {
-  const double dt = update->dt;
-  const double dtf = 0.5 * dt * force->ftm2v;
+  const double dtf = 0.5 * update->dt * force->ftm2v;
   double **v = atom->v;
   double **f = atom->f;
-  double **vest = atom->vest;
   double *rho = atom->rho;
   const double *drho = atom->drho;
   const double *mass = atom->mass;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  int bad = -1;
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double phase_old = state[i][COL_PHASE];
-    if (phase_old > 0.5) {
-      rho[i] += dtf * drho[i];
-      const double dtfm = dtf / mass[type[i]];
-      for (int d = 0; d < 3; d++) v[i][d] += dtfm * f[i][d];
-    }
-    state[i][COL_H] += dt * dHdt[i];
-    if (!std::isfinite(state[i][COL_H]) || !std::isfinite(rho[i])) bad = i;
-    update_derived(i);
-    // a solid of a flowing material keeps its reference density, so that it
-    // starts at rest (P = 0) when it melts
-    const SLM::Material &m = mat[type[i]];
-    if (m.flow && state[i][COL_PHASE] < 0.5) rho[i] = m.rho_ref(state[i][COL_T]);
-    if (state[i][COL_PHASE] != phase_old)
-      for (int d = 0; d < 3; d++) v[i][d] = vest[i][d] = 0.0;
+    if (!(mask[i] & groupbit) || state[i][COL_PHASE] < 0.5) continue;
+    rho[i] += dtf * drho[i];
+    const double dtfm = dtf / mass[type[i]];
+    for (int d = 0; d < 3; d++) v[i][d] += dtfm * f[i][d];
   }
-  if (bad >= 0)
-    error->one(FLERR, "Fix slm: non-finite enthalpy or density of atom {} at step {} "
-               "(time step too large? see fix slm/dt)", atom->tag[bad], update->ntimestep);
-  ghosts_stale = 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -621,7 +629,7 @@ void FixSLM::copy_arrays(int i, int j, int)
 void FixSLM::set_arrays(int i)
 {
   state[i][COL_H] = state[i][COL_T] = state[i][COL_FL] = NaN;
-  state[i][COL_PHASE] = 0.0;
+  state[i][COL_PHASE] = state[i][COL_RHOE] = 0.0;
 }
 
 int FixSLM::pack_exchange(int i, double *buf)

@@ -21,8 +21,9 @@ namespace LAMMPS_NS {
 
 class FixSLM : public Fix {
  public:
-  // columns of the per-atom array (also f_ID[1..4] in dumps, 1-based)
-  enum { COL_H = 0, COL_T, COL_FL, COL_PHASE, NCOL };
+  // columns of the per-atom array (also f_ID[1..5] in dumps, 1-based);
+  // RHOE: the density predicted at the force evaluation (see initial_integrate)
+  enum { COL_H = 0, COL_T, COL_FL, COL_PHASE, COL_RHOE, NCOL };
 
   FixSLM(class LAMMPS *, int, char **);
   ~FixSLM() override;

@@ -33,8 +33,10 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "Fix slm/dt: N (steps between updates) must be a positive integer, got '{}'",
                arg[3]);
   nevery = std::stoi(arg[3]);
-  // coefficients of SPEC 2.7
-  const double def[NLIMIT] = {0.4, 0.125, 0.25, 0.125, 0.25, 0.25};
+  // coefficients of SPEC 2.7, except acoustic: 0.25 instead of 0.4, because
+  // with 0.4 and 0.3 a steel melt (mu = 6 mPa s) at rest in its container blows
+  // up (see doc/fix_slm_dt.md); 0.25 is Morris et al.'s value
+  const double def[NLIMIT] = {0.25, 0.125, 0.25, 0.125, 0.25, 0.25};
   for (int k = 0; k < NLIMIT; k++) coef[k] = def[k], limit[k] = 0.0;
 
   int iarg = 4;

@@ -43,9 +43,10 @@ FixSLMTemperature::~FixSLMTemperature()
   memory->destroy(tbuf);
 }
 
+// after the hub's enthalpy update of initial_integrate, before the forces
 int FixSLMTemperature::setmask()
 {
-  return PRE_FORCE | END_OF_STEP;
+  return PRE_FORCE | INITIAL_INTEGRATE;
 }
 
 void FixSLMTemperature::init()
@@ -81,7 +82,7 @@ void FixSLMTemperature::setup_pre_force(int)
   power = 0.0;
 }
 
-void FixSLMTemperature::end_of_step()
+void FixSLMTemperature::initial_integrate(int)
 {
   const double dE = apply();
   energy += dE;

@@ -18,7 +18,7 @@ class FixSLMTemperature : public Fix {
   int setmask() override;
   void init() override;
   void setup_pre_force(int) override;
-  void end_of_step() override;
+  void initial_integrate(int) override;
   double compute_scalar() override;
   double compute_vector(int) override;
   void write_restart(FILE *) override;

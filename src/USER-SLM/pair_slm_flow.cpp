@@ -60,7 +60,8 @@ void PairSLMFlow::init_style()
    per pair, V = m/rho, grad W = W'(r)/r r_ij, F = r W'(r)/(r^2+eta^2):
      f_ij        = V_i V_j [-(P_i + P_j) grad W + (mu_i + mu_j) F v_ij]  (f_i += f, f_j -= f)
      drho_i/dt  += rho_i V_j v_ij.grad W,  drho_j/dt += rho_j V_i v_ij.grad W
-     dissipation e = -1/2 V_i V_j (mu_i + mu_j) F |v_ij|^2 >= 0, half to each
+     dissipation e = -1/2 V_i V_j (mu_i + mu_j) F w_ij.v_ij >= 0, half to each
+     (w_ij: velocity difference with the walls' mirror velocity, = v_ij in the liquid)
    v is vest, the velocity estimate at the force evaluation (0 for solids)
 ------------------------------------------------------------------------- */
 
@@ -80,7 +81,6 @@ void PairSLMFlow::compute(int eflag, int vflag)
   }
   const int *type = atom->type;
   const double *mass = atom->mass;
-  const double *rho = atom->rho;
   const double *ve = atom->vest[0];
   double **state = hub->state;
   for (int i = 0; i < nall; i++) {
@@ -92,10 +92,11 @@ void PairSLMFlow::compute(int eflag, int vflag)
       continue;
     }
     const SLM::Material &m = hub->material(t);
-    row[PA_VOL] = mass[t] / rho[i];
-    row[PA_P] = m.pressure(rho[i], state[i][FixSLM::COL_T]);
+    const double rhoe = state[i][FixSLM::COL_RHOE];    // predicted density
+    row[PA_VOL] = mass[t] / rhoe;
+    row[PA_P] = m.pressure(rhoe, state[i][FixSLM::COL_T]);
     row[PA_MU] = m.mu;
-    row[PA_RHO] = rho[i];
+    row[PA_RHO] = rhoe;
     row[PA_LIQ] = state[i][FixSLM::COL_PHASE];
     row[PA_IMASS] = 1.0 / mass[t];
     for (int d = 0; d < 3; d++) row[PA_VVX + d] = ve[3 * i + d];
@@ -191,7 +192,9 @@ void PairSLMFlow::compute(int eflag, int vflag)
       const double fp = -VV * (Pi + pj[PA_P]) * wr;
       const double fv = VV * (mui + pj[PA_MU]) * wr * rsq / (rsq + eta2);
       const double fx = fp * dx + fv * dwx, fy = fp * dy + fv * dwy, fz = fp * dz + fv * dwz;
-      const double diss = -0.5 * fv * (dwx * dwx + dwy * dwy + dwz * dwz);
+      // dissipated power: the viscous force times the true relative velocity
+      // (the mirror velocity of a wall only shapes the force)
+      const double diss = -0.5 * fv * (dwx * dvx + dwy * dvy + dwz * dvz);
       fxi += fx;
       fyi += fy;
       fzi += fz;
