@@ -12,6 +12,7 @@
 #   2. LAMMPS from `apt-get source lammps` with SPH, PLUGIN, PYTHON, installed in /opt/lammps
 # and, on every run, from a fresh copy of the working tree:
 #   3. the plugin, configured with -DSLM_LAMMPS=package -DLAMMPS_DIR=/opt/lammps/lib/cmake/LAMMPS
+#      (tested below), and with -DSLM_LAMMPS=source -DLAMMPS_SOURCE_DIR=... (built, loaded)
 #   4. the fast test tier (python3 -m pytest -m "not slow" tests) with Open MPI's mpirun
 #   5. slm verify stefan --np 2 --json  ->  $SLM_LANE_OUT/stefan_openmpi.json
 #
@@ -27,6 +28,7 @@ MIRROR=${SLM_DEBIAN_MIRROR:-http://deb.debian.org/debian}
 OUT=${SLM_LANE_OUT:-$REPO/out/ci}
 PREFIX=/opt/lammps                  # inside the root
 WORK=/work/user-slm                 # the copy of the clone, inside the root
+LAMMPS_SRC=/opt/src/lammps          # Debian's lammps source package, inside the root
 LAMMPS_WANT="4 Feb 2025"
 
 # Debian packages of the root (changing this list re-runs apt-get install only)
@@ -171,7 +173,7 @@ if [ ! -f "$LAMMPS_STAMP" ] || [ "$(cat "$LAMMPS_STAMP")" != "$LAMMPS_CMAKE" ]; 
     done
 EOS
     { tail -20 "$CACHE/lammps-source.log" >&2; die "could not get Debian's lammps source (log: $CACHE/lammps-source.log)"; }
-  SRC=/opt/src/lammps
+  SRC=$LAMMPS_SRC
   grep -q "LAMMPS_VERSION \"$LAMMPS_WANT\"" "$ROOT$SRC/src/version.h" ||
     die "Debian's lammps source is $(grep LAMMPS_VERSION "$ROOT$SRC/src/version.h"), not $LAMMPS_WANT"
   rm -rf "$ROOT$PREFIX" "$ROOT/opt/lammps-build"
@@ -188,7 +190,7 @@ fi
 PYMOD=$PREFIX/lib/python3/dist-packages
 if [ ! -f "$ROOT$PYMOD/lammps/core.py" ]; then
   mkdir -p "$ROOT$PYMOD"
-  cp -r "$ROOT/opt/src/lammps/python/lammps" "$ROOT$PYMOD/"
+  cp -r "$ROOT$LAMMPS_SRC/python/lammps" "$ROOT$PYMOD/"
 fi
 T_LAMMPS=$((SECONDS - T0))
 log "LAMMPS ready ($T_LAMMPS s): $PREFIX in the root"
@@ -210,11 +212,22 @@ LANE_ENV=(
   OMPI_MCA_btl=self,sm
   OMP_NUM_THREADS=1
 )
-in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
-  cd $WORK
+in_root "${LANE_ENV[@]}" PREFIX=$PREFIX WORK=$WORK LAMMPS_SRC=$LAMMPS_SRC \
+    bash -euo pipefail -s >"$OUT/openmpi-plugin-build.log" 2>&1 <<'EOS' ||
+  cd "$WORK"
+  # the route of the tests: find_package(LAMMPS)
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DSLM_LAMMPS=package \
-        -DLAMMPS_DIR=$PREFIX/lib/cmake/LAMMPS
-  cmake --build build -j 2" >"$OUT/openmpi-plugin-build.log" 2>&1 ||
+        -DLAMMPS_DIR="$PREFIX/lib/cmake/LAMMPS"
+  cmake --build build -j 2
+  # the other route, a source tree and its library: configure, build, load in lmp
+  cmake -S . -B build-source -DCMAKE_BUILD_TYPE=Release -DSLM_LAMMPS=source \
+        -DLAMMPS_SOURCE_DIR="$LAMMPS_SRC" -DLAMMPS_LIBRARY="$PREFIX/lib/liblammps.so"
+  cmake --build build-source -j 2 --target slmplugin
+  printf 'plugin load build-source/slmplugin.so\nplugin list\n' >build-source/in.load
+  n=$("$SLM_LMP" -in build-source/in.load -log none | grep -c ' style plugin ')
+  echo "USER-SLM: source route: $n styles loaded from build-source/slmplugin.so"
+  [ "$n" -gt 0 ]
+EOS
   { tail -30 "$OUT/openmpi-plugin-build.log" >&2; die "plugin build failed (log: $OUT/openmpi-plugin-build.log)"; }
 grep "USER-SLM:" "$OUT/openmpi-plugin-build.log" >&2 || true
 T_PLUGIN=$((SECONDS - T0))

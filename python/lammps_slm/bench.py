@@ -27,8 +27,8 @@ def _timed_runs(log):
 
 
 
-def conduction(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_out", progress=print):
-    """slm/conduction vs sph/heatconduction; min over reps of the warm run's Pair time.
+def side_by_side(deck, name, baseline, ours, n, steps, ranks, reps, outdir, progress):
+    """Built-in style vs ours from one deck; min over reps of the warm run's Pair time.
 
     The 'BENCH name' print comes after the warm-up run and before the timed one,
     so the run after each marker is the timed one.
@@ -38,8 +38,8 @@ def conduction(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_out", progre
     for np_ in ranks:
         best = {}
         for rep in range(reps):
-            wall, log = run_deck(BENCH / "in.bench_conduction", {"n": n, "nsteps": steps},
-                                 np=np_, cwd=outdir, log=f"log.conduction.np{np_}.{rep}")
+            wall, log = run_deck(BENCH / deck, {"n": n, "nsteps": steps},
+                                 np=np_, cwd=outdir, log=f"log.{name}.np{np_}.{rep}")
             for name, r in _timed_runs(log).items():
                 if name not in best or r["pair"] < best[name]["pair"]:
                     best[name] = r
@@ -56,12 +56,24 @@ def conduction(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_out", progre
         results.append(row)
         if progress:
             progress(f"  np={np_}: done")
-    return {"benchmark": "conduction",
-            "baseline": "pair sph/heatconduction + fix sph/stationary (built-in SPH package)",
-            "ours": "pair slm/conduction + fix slm (chi(T), harmonic mean, enthalpy)",
+    return {"benchmark": name, "baseline": baseline, "ours": ours,
             "note": "same particles, neighbour list and cutoff (3 dx, h = 1.5 dx) in one "
                     "process; ratio > 1 means USER-SLM is faster; min of reps",
             "results": results}
+
+
+def conduction(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_conduction", progress=print):
+    return side_by_side("in.bench_conduction", "conduction",
+                        "pair sph/heatconduction + fix sph/stationary (built-in SPH package)",
+                        "pair slm/conduction + fix slm (chi(T), harmonic mean, enthalpy)",
+                        n, steps, ranks, reps, outdir, progress)
+
+
+def flow(n=30, steps=200, ranks=(1, 2), reps=3, outdir="bench_flow", progress=print):
+    return side_by_side("in.bench_flow", "flow",
+                        "pair sph/taitwater/morris + fix sph (built-in SPH package)",
+                        "pair slm/flow + fix slm (rho0(T) EOS, Morris viscosity, dissipation, "
+                        "wall pass, enthalpy)", n, steps, ranks, reps, outdir, progress)
 
 
 def table(res):
@@ -77,7 +89,7 @@ def table(res):
     return "\n".join(lines)
 
 
-BENCHMARKS = {"conduction": conduction}
+BENCHMARKS = {"conduction": conduction, "flow": flow}
 
 
 def write_json(res, path):
@@ -131,4 +143,4 @@ def stefan_table(res):
 
 
 BENCHMARKS["stefan"] = stefan
-TABLES = {"conduction": table, "stefan": stefan_table}
+TABLES = {"conduction": table, "flow": table, "stefan": stefan_table}

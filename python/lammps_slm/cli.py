@@ -118,7 +118,7 @@ def main(argv=None):
     v.set_defaults(func=cmd_verify)
 
     b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")
-    b.add_argument("name", help="conduction | stefan")
+    b.add_argument("name", help="conduction | flow | stefan")
     b.add_argument("--np", default="1,2",
                    help="comma-separated rank counts (default 1,2; stefan uses the first)")
     b.add_argument("--n", type=int, default=40, help="lattice points per side (default 40)")

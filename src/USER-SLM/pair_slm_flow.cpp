@@ -113,10 +113,21 @@ void PairSLMFlow::compute(int eflag, int vflag)
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
-  // --- pass 1: wall sums of solid particles over their liquid neighbours
+  // --- pass 1: wall sums of solid particles over their liquid neighbours,
+  // skipped (on all ranks alike) when no rank holds both phases
+  int mixed = 0, nsolid = 0, nliquid = 0;
+  for (int i = 0; i < nall; i++) {
+    if (pa[i][PA_VOL] == 0.0) continue;
+    if (pa[i][PA_LIQ] > 0.5)
+      nliquid++;
+    else
+      nsolid++;
+  }
+  const int local_mixed = (nsolid > 0 && nliquid > 0) ? 1 : 0;
+  MPI_Allreduce(&local_mixed, &mixed, 1, MPI_INT, MPI_MAX, world);
   double g[3];
   body_force(g);
-  for (int ii = 0; ii < inum; ii++) {
+  for (int ii = 0; ii < (mixed ? inum : 0); ii++) {
     const int i = ilist[ii];
     const double *pi = paf + NPA * i;
     if (pi[PA_VOL] == 0.0) continue;
@@ -148,11 +159,11 @@ void PairSLMFlow::compute(int eflag, int vflag)
       s[WS_VZ] += ve[3 * f + 2] * W;
     }
   }
-  if (newton_pair) {
-    comm->reverse_comm(this);
+  if (mixed) {
+    if (newton_pair) comm->reverse_comm(this);
+    wall_state();
+    comm->forward_comm(this);
   }
-  wall_state();
-  comm->forward_comm(this);
 
   // --- pass 2: continuity, pressure, viscosity, dissipation
   double **f = atom->f;
@@ -182,15 +193,19 @@ void PairSLMFlow::compute(int eflag, int vflag)
       if (rsq >= cut2) continue;
       const double Vj = pj[PA_VOL];
       if (Vj == 0.0) continue;
+      if (rsq == 0.0) continue;    // coincident particles: no direction
       const double r = std::sqrt(rsq);
-      const double wr = kern.dwdr_over_r(r);    // grad_i W = wr * r_ij
+      // one division for both 1/r and 1/(r^2 + eta^2)
+      const double dw = kern.dwdr(r);
+      const double d = 1.0 / (r * (rsq + eta2));
+      const double wr = dw * (rsq + eta2) * d;    // grad_i W = wr * r_ij
       // continuity with the walls' true velocity (0), viscosity with the mirror
       const double dvx = vxi - ve[3 * j], dvy = vyi - ve[3 * j + 1], dvz = vzi - ve[3 * j + 2];
       const double dwx = wxi - pj[PA_VVX], dwy = wyi - pj[PA_VVY], dwz = wzi - pj[PA_VVZ];
       const double vdotg = wr * (dvx * dx + dvy * dy + dvz * dz);
       const double VV = Vi * Vj;
       const double fp = -VV * (Pi + pj[PA_P]) * wr;
-      const double fv = VV * (mui + pj[PA_MU]) * wr * rsq / (rsq + eta2);
+      const double fv = VV * (mui + pj[PA_MU]) * dw * rsq * d;    // r W'/(r^2+eta^2)
       const double fx = fp * dx + fv * dwx, fy = fp * dy + fv * dwy, fz = fp * dz + fv * dwz;
       // dissipated power: the viscous force times the true relative velocity
       // (the mirror velocity of a wall only shapes the force)

@@ -115,8 +115,8 @@ def make_plot(times, path, dx):
         x, T = fr["x"], fr["f_hub[2]"]
         m = (x > 0) & (x < LENGTH)
         order = np.argsort(x[m])
-        ax.plot(xx, exact(xx, t), "-", lw=1, label=f"exact, t = {t:g} s")
-        ax.plot(x[m][order], T[m][order], ".", ms=3, label=f"SPH, t = {t:g} s")
+        ax.plot(x[m][order], T[m][order], "o", ms=3, mfc="none", label=f"SPH, t = {t:g} s")
+        ax.plot(xx, exact(xx, t), "k--", lw=1, zorder=5, label=f"exact, t = {t:g} s")
         ax2.plot(x[m][order], 100 * (T[m] - exact(x[m], t))[order] / exact(x[m], t)[order], ".",
                  ms=3, label=f"t = {t:g} s")
     ax.axhline(T_MELT, color="grey", lw=0.5)
