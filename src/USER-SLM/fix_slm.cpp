@@ -166,6 +166,7 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
   double val[NKEY];
   bool set[NKEY] = {false};
   int state_set = 0;
+  int krule_set = 0;
 
   iarg++;
   while (iarg < narg) {
@@ -182,6 +183,16 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
         m.law = SLM::LAW_SMOOTH;
       else
         error->all(FLERR, "{}: keyword law value '{}' is not constant, mushy or smooth", ctx, v);
+    } else if (kw == "k_mushy") {
+      if (strcmp(v, "mean") == 0)
+        m.krule = SLM::KRULE_MEAN;
+      else if (strcmp(v, "step") == 0)
+        m.krule = SLM::KRULE_STEP;
+      else if (strcmp(v, "fraction") == 0)
+        m.krule = SLM::KRULE_FRACTION;
+      else
+        error->all(FLERR, "{}: keyword k_mushy value '{}' is not mean, step or fraction", ctx, v);
+      krule_set = 1;
     } else if (kw == "state") {
       if (strcmp(v, "solid") == 0)
         m.state = 0;
@@ -227,6 +238,7 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     require(K);
     for (int k : {TS, TL, LATENT, CS, CL, KS, KL}) forbid(k);
     if (!state_set) error->all(FLERR, "{}: keyword state is required for law constant", ctx);
+    if (krule_set) error->all(FLERR, "{}: keyword k_mushy does not apply to law constant", ctx);
     m.cs = val[CP];
     m.ks = val[K];
   } else {

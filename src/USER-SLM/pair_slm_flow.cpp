@@ -13,13 +13,15 @@
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
+#include "utils.h"
 
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 
 PairSLMFlow::PairSLMFlow(LAMMPS *lmp) :
-    PairSLM(lmp, "slm/flow"), pa(nullptr), ws(nullptr), nmax(0)
+    PairSLM(lmp, "slm/flow"), pa(nullptr), ws(nullptr), delta(0.0), nmax(0)
 {
   comm_forward = 5;
   comm_reverse = NWS;
@@ -44,6 +46,31 @@ void PairSLMFlow::body_force(double *g)
     auto gv = static_cast<double *>(ifix->extract("gvec", dim));
     if (gv)
       for (int d = 0; d < 3; d++) g[d] += gv[d];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pair_style slm/flow [delta VALUE]
+------------------------------------------------------------------------- */
+
+void PairSLMFlow::settings(int narg, char **arg)
+{
+  delta = 0.0;
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "delta") == 0) {
+      if (iarg + 1 >= narg) error->all(FLERR, "Pair style slm/flow: keyword delta needs a value");
+      if (!utils::is_double(arg[iarg + 1]))
+        error->all(FLERR, "Pair style slm/flow: keyword delta expects a number, got '{}'",
+                   arg[iarg + 1]);
+      delta = std::stod(arg[iarg + 1]);
+      if (delta < 0.0 || delta > 1.0)
+        error->all(FLERR, "Pair style slm/flow: keyword delta value {} must be in [0,1]",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Pair style slm/flow: unknown keyword '{}'", arg[iarg]);
+    }
   }
 }
 
@@ -100,6 +127,8 @@ void PairSLMFlow::compute(int eflag, int vflag)
     row[PA_LIQ] = state[i][FixSLM::COL_PHASE];
     row[PA_IMASS] = 1.0 / mass[t];
     for (int d = 0; d < 3; d++) row[PA_VVX + d] = ve[3 * i + d];
+    row[PA_EPS] = row[PA_P] / (m.sound * m.sound);
+    row[PA_C] = m.sound;
   }
 
   const double *xx = atom->x[0];
@@ -166,6 +195,7 @@ void PairSLMFlow::compute(int eflag, int vflag)
   }
 
   // --- pass 2: continuity, pressure, viscosity, dissipation
+  const double dfac = delta * kern.h;
   double **f = atom->f;
   double *drho = atom->drho;
   double *dHdt = hub->dHdt;
@@ -181,7 +211,8 @@ void PairSLMFlow::compute(int eflag, int vflag)
     const double wxi = pi[PA_VVX], wyi = pi[PA_VVY], wzi = pi[PA_VVZ];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, dissi = 0.0;
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, dissi = 0.0, ddiffi = 0.0;
+    const double epsi = pi[PA_EPS], ci = pi[PA_C], rhoi = pi[PA_RHO];
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -213,20 +244,32 @@ void PairSLMFlow::compute(int eflag, int vflag)
       fxi += fx;
       fyi += fy;
       fzi += fz;
+      // density diffusion between liquid particles (delta-SPH, Molteni and
+      // Colagrossi 2009) acting on the density excess P/c^2 less its hydrostatic
+      // part, so that neither rho0(T) nor hydrostatic pressure is diffused away
+      double ddiff = 0.0;
+      if (dfac > 0.0 && liqi && liqj) {
+        const double cij = 0.5 * (ci + pj[PA_C]);
+        const double rhoij = 0.5 * (rhoi + pj[PA_RHO]);
+        const double excess = pj[PA_EPS] - epsi +
+            rhoij * (g[0] * dx + g[1] * dy + g[2] * dz) / (cij * cij);
+        ddiff = -2.0 * dfac * cij * excess * dw * rsq * d;    // = 2 delta h c X (-W'/r) r^2/(r^2+eta^2)
+      }
       drhoi += Vj * vdotg;
+      ddiffi += Vj * ddiff;
       dissi += diss;
       if (newton_pair || j < nlocal) {
         f[j][0] -= fx;
         f[j][1] -= fy;
         f[j][2] -= fz;
-        if (liqj) drho[j] += pj[PA_RHO] * Vi * vdotg;
+        if (liqj) drho[j] += pj[PA_RHO] * Vi * vdotg - Vi * ddiff;
         dHdt[j] += diss * pj[PA_IMASS];
       }
     }
     f[i][0] += fxi;
     f[i][1] += fyi;
     f[i][2] += fzi;
-    if (liqi) drho[i] += pi[PA_RHO] * drhoi;
+    if (liqi) drho[i] += pi[PA_RHO] * drhoi + ddiffi;
     dHdt[i] += dissi * pi[PA_IMASS];
   }
 }

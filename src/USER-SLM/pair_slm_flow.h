@@ -19,6 +19,7 @@ class PairSLMFlow : public PairSLM {
  public:
   PairSLMFlow(class LAMMPS *);
   ~PairSLMFlow() override;
+  void settings(int, char **) override;
   void init_style() override;
   void compute(int, int) override;
   double memory_usage() override;
@@ -29,12 +30,15 @@ class PairSLMFlow : public PairSLM {
 
   // per-atom data of the pair loop, owned + ghost, one row per atom;
   // VV: velocity in the viscous term (vest for liquid, the wall's mirror for solid)
-  enum { PA_VOL = 0, PA_P, PA_MU, PA_RHO, PA_LIQ, PA_IMASS, PA_VVX, PA_VVY, PA_VVZ, NPA };
+  // EPS: P/c^2 (density excess over rho0(T)), C: sound speed
+  enum { PA_VOL = 0, PA_P, PA_MU, PA_RHO, PA_LIQ, PA_IMASS, PA_VVX, PA_VVY, PA_VVZ, PA_EPS, PA_C,
+         NPA };
   // wall sums: sum W, sum P W, sum rho (g.r_wf) W, sum v W (3)
   enum { WS_W = 0, WS_PW, WS_GW, WS_VX, WS_VY, WS_VZ, NWS };
 
  protected:
   double **pa, **ws;
+  double delta;    // density diffusion coefficient (0: off)
   int nmax;
   void body_force(double *g);
   void wall_state();

@@ -23,6 +23,7 @@
 namespace SLM {
 
 enum Law { LAW_NONE = 0, LAW_CONSTANT, LAW_MUSHY, LAW_SMOOTH };
+enum KRule { KRULE_DEFAULT = 0, KRULE_MEAN, KRULE_STEP, KRULE_FRACTION };
 
 struct Material {
   int law = LAW_NONE;
@@ -32,6 +33,7 @@ struct Material {
   double cs = 0.0, cl = 0.0;  // heat capacity solid/liquid (J/(kg K))
   double ks = 0.0, kl = 0.0;  // conductivity solid/liquid (W/(m K))
   int state = 0;              // constant law only: 0 solid, 1 liquid
+  int krule = KRULE_DEFAULT;  // conductivity over the mushy zone (see conductivity())
 
   // flow (pair slm/flow; SPEC 1, 2.2): set by the material keywords
   int flow = 0;               // viscosity and sound_speed given
@@ -50,6 +52,7 @@ struct Material {
 
   void finalize()
   {
+    if (krule == KRULE_DEFAULT) krule = KRULE_MEAN;
     if (law == LAW_CONSTANT) {
       cl = cs;
       kl = ks;
@@ -131,11 +134,16 @@ struct Material {
     return T;
   }
 
+  // chi over [T_S, T_L]: KRULE_MEAN (chi_S+chi_L)/2 (SPEC 1, the default: it
+  // gave the smallest Stefan error, see doc/verification.md), KRULE_STEP chi_S
+  // below the centre T_m and chi_L from it on, KRULE_FRACTION chi_S + f_L (chi_L - chi_S)
   double conductivity(double T) const
   {
     if (law == LAW_CONSTANT) return ks;
     if (T < Ts) return ks;
     if (T > Tl) return kl;
+    if (krule == KRULE_STEP) return T < 0.5 * (Ts + Tl) ? ks : kl;
+    if (krule == KRULE_FRACTION) return ks + liquid_fraction(enthalpy(T)) * (kl - ks);
     return km;
   }
 
