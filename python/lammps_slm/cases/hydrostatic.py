@@ -13,12 +13,15 @@ RHO0, G, C, DX = 1000.0, 9.81, 2.0, 1.0e-4
 RESOLUTIONS = {"ci": {"nx": 8, "nz": 16, "tend": 0.15}, "paper": {"nx": 12, "nz": 24, "tend": 1.0}}
 
 
-def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
-    cfg = RESOLUTIONS[resolution]
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, delta=0.0,
+        tend=None):
+    cfg = dict(RESOLUTIONS[resolution])
+    if tend is not None:
+        cfg["tend"] = tend
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     wall, log = run_deck(DECK, {"nx": cfg["nx"], "nz": cfg["nz"], "tend": cfg["tend"],
-                                "out": "hydrostatic.dump"}, np=np_ranks, cwd=outdir,
+                                "delta": delta, "out": "hydrostatic.dump"}, np=np_ranks, cwd=outdir,
                          log="log.hydrostatic", progress=progress)
     th = read_thermo(log)
     step, fr = read_dump(outdir / "hydrostatic.dump")[-1]
@@ -28,7 +31,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     Pex = RHO0 * G * (ztop - z)
     l2 = float(np.sqrt(np.sum((P - Pex) ** 2) / np.sum(Pex ** 2)))
     ke = th["c_ke"]
-    metrics = {"np": np_ranks, "liquid_particles": int(len(z)), "t_end": float(th["Time"][-1]),
+    metrics = {"np": np_ranks, "delta": delta, "liquid_particles": int(len(z)), "t_end": float(th["Time"][-1]),
                "wall_time_s": wall, "pressure_l2_rel_error": l2,
                "ke_final_over_peak": float(ke[-1] / ke.max()),
                "ke_peak_time": float(th["Time"][np.argmax(ke)]),
