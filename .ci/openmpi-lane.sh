@@ -244,7 +244,7 @@ T0=$SECONDS
 log "fast test tier in the root (Open MPI mpirun)"
 if ! in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
     cd $WORK
-    python3 -m pytest -q -p no:cacheprovider -m 'not slow' tests" 2>&1 | tee "$OUT/openmpi-pytest.log"
+    python3 -m pytest -q -rs -p no:cacheprovider -m 'not slow' tests" 2>&1 | tee "$OUT/openmpi-pytest.log"
 then
   die "fast test tier failed in the Open MPI lane (log: $OUT/openmpi-pytest.log)"
 fi

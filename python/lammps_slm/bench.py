@@ -40,15 +40,15 @@ def side_by_side(deck, name, baseline, ours, n, steps, ranks, reps, outdir, prog
         for rep in range(reps):
             wall, log = run_deck(BENCH / deck, {"n": n, "nsteps": steps},
                                  np=np_, cwd=outdir, log=f"log.{name}.np{np_}.{rep}")
-            for name, r in _timed_runs(log).items():
-                if name not in best or r["pair"] < best[name]["pair"]:
-                    best[name] = r
+            for style, r in _timed_runs(log).items():
+                if style not in best or r["pair"] < best[style]["pair"]:
+                    best[style] = r
         natoms = best["slm"]["atoms"]
         row = {"np": np_, "particles": natoms, "steps": steps}
-        for name in ("builtin", "slm"):
-            row[f"{name}_pair_s"] = best[name]["pair"]
-            row[f"{name}_pair_particle_steps_per_s"] = natoms * steps / best[name]["pair"]
-            row[f"{name}_loop_particle_steps_per_s"] = natoms * steps / best[name]["loop"]
+        for style in ("builtin", "slm"):
+            row[f"{style}_pair_s"] = best[style]["pair"]
+            row[f"{style}_pair_particle_steps_per_s"] = natoms * steps / best[style]["pair"]
+            row[f"{style}_loop_particle_steps_per_s"] = natoms * steps / best[style]["loop"]
         row["throughput_ratio_pair"] = (row["slm_pair_particle_steps_per_s"]
                                         / row["builtin_pair_particle_steps_per_s"])
         row["throughput_ratio_loop"] = (row["slm_loop_particle_steps_per_s"]
