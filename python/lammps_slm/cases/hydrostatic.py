@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plot import pyplot, save
 from ..run import EXAMPLES, read_dump, read_thermo, run_deck
 
 NAME = "hydrostatic"
@@ -49,9 +50,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, delta
 
 
 def make_plot(z, P, ztop, th, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(9, 4))
     d = ztop - z
     a.plot(P, d * 1e3, ".", ms=2, label="SPH particles")
@@ -65,7 +64,4 @@ def make_plot(z, P, ztop, th, path):
     b.semilogy(th["Time"], ke / ke.max())
     b.set_xlabel("t (s)")
     b.set_ylabel("KE / peak")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)

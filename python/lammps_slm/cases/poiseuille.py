@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plot import pyplot, save
 from ..run import EXAMPLES, read_dump, read_thermo, run_deck
 
 NAME = "poiseuille"
@@ -73,9 +74,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
 
 
 def make_plot(rundir, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     frames = read_dump(rundir / "poiseuille.dump")
     dt = read_thermo(rundir / "log.poiseuille")["Dt"][0]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -89,7 +88,4 @@ def make_plot(rundir, path):
     ax.set_ylabel("y (mm)")
     ax.set_title("Poiseuille flow: SPH (dots) vs series solution")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plot import pyplot, save
 from ..run import EXAMPLES, read_dump, read_thermo, run_deck
 
 NAME = "stefan"
@@ -105,9 +106,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", dx=None, tend=4.0, ny=None, plo
 
 
 def make_plot(times, path, dx):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True,
                                   gridspec_kw={"height_ratios": [2, 1]})
     xx = np.linspace(0, LENGTH, 2001)
@@ -126,7 +125,4 @@ def make_plot(times, path, dx):
     ax2.set_xlabel("x (m)")
     ax2.set_ylabel("rel. error (%)")
     ax2.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)
