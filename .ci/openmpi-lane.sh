@@ -14,7 +14,7 @@
 #   3. the plugin, configured with -DSLM_LAMMPS=package -DLAMMPS_DIR=/opt/lammps/lib/cmake/LAMMPS
 #      (tested below), and with -DSLM_LAMMPS=source -DLAMMPS_SOURCE_DIR=... (built, loaded)
 #   4. the fast test tier (python3 -m pytest -m "not slow" tests) with Open MPI's mpirun
-#   5. slm verify stefan --np 2 --json  ->  $SLM_LANE_OUT/stefan_openmpi.json
+#   5. slm verify CASE --np 2 --json for the fast-tier cases -> $SLM_LANE_OUT/CASE_openmpi.json
 #
 # The whole script runs in a private mount namespace (unshare -m), so the bind mounts
 # (proc, sys, dev, dev/pts, dev/shm) never appear on the host and vanish even if the
@@ -250,17 +250,23 @@ then
 fi
 T_TESTS=$((SECONDS - T0))
 
-# --- 5. Stefan metrics for the comparison with the wheel lane -------------------------
+# --- 5. verification metrics for the comparison with the wheel lane -------------------
+# the cases of the fast tier; exit status 1 of slm verify means "a criterion failed",
+# which is compared between the lanes like any metric, so only > 1 is an error here
 T0=$SECONDS
-if ! in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
+CASES=${SLM_LANE_CASES:-"stefan hydrostatic poiseuille thermal_expansion"}
+if ! in_root "${LANE_ENV[@]}" bash -uo pipefail -c "
     cd $WORK && mkdir -p out
-    python3 -m lammps_slm.cli verify stefan --np 2 --quiet --out out/verify_stefan \
-            --json out/stefan_openmpi.json" 2>&1 | tee "$OUT/openmpi-stefan.log"
+    for c in $CASES; do
+      python3 -m lammps_slm.cli verify \$c --np 2 --quiet --out out/verify_\$c \
+              --json out/\${c}_openmpi.json
+      rc=\$?; [ \$rc -le 1 ] || exit \$rc
+    done" 2>&1 | tee "$OUT/openmpi-verify.log"
 then
-  die "slm verify stefan failed in the Open MPI lane (log: $OUT/openmpi-stefan.log)"
+  die "slm verify failed in the Open MPI lane (log: $OUT/openmpi-verify.log)"
 fi
-cp "$ROOT$WORK/out/stefan_openmpi.json" "$OUT/stefan_openmpi.json"
+for c in $CASES; do cp "$ROOT$WORK/out/${c}_openmpi.json" "$OUT/${c}_openmpi.json"; done
 T_STEFAN=$((SECONDS - T0))
 
 log "done in $((SECONDS - T_START)) s (root $T_ROOT, LAMMPS $T_LAMMPS, plugin $T_PLUGIN," \
-    "tests $T_TESTS, stefan $T_STEFAN); metrics: $OUT/stefan_openmpi.json"
+    "tests $T_TESTS, verify $T_STEFAN); metrics: $OUT/*_openmpi.json"
