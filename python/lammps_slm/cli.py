@@ -13,7 +13,11 @@ def _progress_printer(total_hint=None):
 
     def show(line):
         s = line.split()
-        if s and s[0].isdigit() and len(s) > 1:
+        try:
+            ok = len(s) > 1 and s[0].isdigit() and float(s[1]) >= 0.0    # a thermo row
+        except ValueError:
+            ok = False
+        if ok:
             el = time.time() - state["t0"]
             msg = f"\r  step {s[0]:>9}  t = {s[1]:>10}  ({el:6.1f} s)"
             sys.stderr.write(msg)
