@@ -92,17 +92,27 @@ def test_flow_restart_continues_exactly(tmp_path, np_):
 
 
 @pytest.mark.mpi
-@pytest.mark.xfail(strict=True, reason="known bug (issue 3 open): while the pool refreezes "
-                   "from its base, a last liquid particle at the free surface among new "
-                   "solid particles is launched and leaves the box (Lost atoms)")
+@pytest.mark.xfail(strict=True, reason="known limitation (issue 3 open): without density "
+                   "diffusion, while the pool refreezes from its base the last liquid "
+                   "clusters at the free surface (density noise +-2 %) are launched and "
+                   "leave the box (Lost atoms)")
+def test_phase_switching_without_density_diffusion(tmp_path):
+    phase_switching(tmp_path, "")
+
+
+@pytest.mark.mpi
 def test_phase_switching(tmp_path):
+    phase_switching(tmp_path, " delta 0.1")
+
+
+def phase_switching(tmp_path, flow_args):
     """A steel block heated from the top partly melts, then (heater off, base
     cooled) resolidifies. At every output: liquid (f_L > 0.5) particles are the
     only ones that move; every other particle has v = 0 and has not moved since
     the previous output if it was solid there too; no particle is lost."""
     lines = geometry() + [
         f"fix hub all slm h 1.5e-4 temperature 1600 material 1 {STEEL_FLOW}",
-        "pair_style hybrid/overlay slm/flow slm/conduction",
+        f"pair_style hybrid/overlay slm/flow{flow_args} slm/conduction",
         "pair_coeff * * slm/flow", "pair_coeff * * slm/conduction",
         "fix g all gravity 9.81 vector 0 0 -1",
         "region top block 2e-4 6e-4 1e-4 3e-4 4.5e-4 INF units box", "group top region top",
