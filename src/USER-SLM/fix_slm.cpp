@@ -69,10 +69,7 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
 
   h = 0.0;
   phase_threshold = 0.5;
-  initialized = 0;
-  restored = 0;
   ghosts_stale = 1;
-  nmax_ghost = 0;
   nmax_tbuf = 0;
   mat.assign(atom->ntypes + 1, SLM::Material());
 
@@ -120,7 +117,6 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
   peratom_flag = 1;
   size_peratom_cols = NCOL;
   peratom_freq = 1;
-  restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
   comm_forward = NCOL;
@@ -396,7 +392,6 @@ void FixSLM::apply_initial_state()
   if (anybad)
     error->all(FLERR, "Fix slm: keyword temperature {} gives a non-positive or non-finite value",
                tinit.text);
-  initialized = 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -670,7 +665,6 @@ void FixSLM::unpack_restart(int nlocal, int nth)
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   m++;
   for (int k = 0; k < NCOL; k++) state[nlocal][k] = extra[nlocal][m++];
-  restored = 1;
 }
 
 int FixSLM::size_restart(int)
@@ -681,22 +675,6 @@ int FixSLM::size_restart(int)
 int FixSLM::maxsize_restart()
 {
   return NCOL + 1;
-}
-
-void FixSLM::write_restart(FILE *fp)
-{
-  if (comm->me == 0) {
-    double list[1] = {static_cast<double>(initialized)};
-    int size = sizeof(double);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 1, fp);
-  }
-}
-
-void FixSLM::restart(char *buf)
-{
-  auto list = reinterpret_cast<double *>(buf);
-  initialized = static_cast<int>(list[0]);
 }
 
 /* ---------------------------------------------------------------------- */

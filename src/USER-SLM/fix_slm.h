@@ -50,8 +50,6 @@ class FixSLM : public Fix {
   void unpack_restart(int, int) override;
   int size_restart(int) override;
   int maxsize_restart() override;
-  void write_restart(FILE *) override;
-  void restart(char *) override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
   int pack_reverse_comm(int, int, double *) override;
@@ -69,7 +67,7 @@ class FixSLM : public Fix {
 
   double h;                   // smoothing length (kernel support 2h)
   SLM::CubicSpline kernel;
-  double **state;             // per-atom H, T, f_L, phase
+  double **state;             // per-atom H, T, f_L, phase, rho_e (COL_*)
   double *dHdt;               // per-atom enthalpy rate (J/(kg s)), owned + ghost
   // per-atom conduction data, owned + ghost, refreshed by ensure_ghosts():
   // T, chi(T), volume m/rho, 1/rho (one row per atom for the pair loop)
@@ -80,10 +78,7 @@ class FixSLM : public Fix {
  private:
   std::vector<SLM::Material> mat;    // indexed by atom type, 1..ntypes
   SLM::PerAtomValue tinit;           // initial temperature
-  int initialized;                   // initial state applied (or restored)
-  int restored;                      // per-atom state came from a restart file
   int ghosts_stale;
-  int nmax_ghost;
   double *tbuf;
   int nmax_tbuf;
 
