@@ -36,6 +36,18 @@ double number(LAMMPS *lmp, const std::string &ctx, const char *kw, const char *a
   if (!std::isfinite(v)) lmp->error->all(FLERR, "{}: keyword {} value {} is not finite", ctx, kw, arg);
   return v;
 }
+// the index of value v among the options of keyword kw, or an error listing them
+int choice(LAMMPS *lmp, const std::string &ctx, const std::string &kw, const char *v,
+           const std::vector<std::string> &options)
+{
+  for (size_t k = 0; k < options.size(); k++)
+    if (options[k] == v) return static_cast<int>(k);
+  std::string list = options[0];
+  for (size_t k = 1; k < options.size(); k++)
+    list += (k + 1 == options.size() ? " or " : ", ") + options[k];
+  lmp->error->all(FLERR, "{}: keyword {} value '{}' is not {}", ctx, kw, v, list);
+  return -1;
+}
 }    // namespace
 
 /* ----------------------------------------------------------------------
@@ -171,31 +183,14 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword {} needs a value", ctx, kw);
     const char *v = arg[iarg + 1];
     if (kw == "law") {
-      if (strcmp(v, "constant") == 0)
-        m.law = SLM::LAW_CONSTANT;
-      else if (strcmp(v, "mushy") == 0)
-        m.law = SLM::LAW_MUSHY;
-      else if (strcmp(v, "smooth") == 0)
-        m.law = SLM::LAW_SMOOTH;
-      else
-        error->all(FLERR, "{}: keyword law value '{}' is not constant, mushy or smooth", ctx, v);
+      const int laws[] = {SLM::LAW_CONSTANT, SLM::LAW_MUSHY, SLM::LAW_SMOOTH};
+      m.law = laws[choice(lmp, ctx, kw, v, {"constant", "mushy", "smooth"})];
     } else if (kw == "k_mushy") {
-      if (strcmp(v, "mean") == 0)
-        m.krule = SLM::KRULE_MEAN;
-      else if (strcmp(v, "step") == 0)
-        m.krule = SLM::KRULE_STEP;
-      else if (strcmp(v, "fraction") == 0)
-        m.krule = SLM::KRULE_FRACTION;
-      else
-        error->all(FLERR, "{}: keyword k_mushy value '{}' is not mean, step or fraction", ctx, v);
+      const int rules[] = {SLM::KRULE_MEAN, SLM::KRULE_STEP, SLM::KRULE_FRACTION};
+      m.krule = rules[choice(lmp, ctx, kw, v, {"mean", "step", "fraction"})];
       krule_set = 1;
     } else if (kw == "state") {
-      if (strcmp(v, "solid") == 0)
-        m.state = 0;
-      else if (strcmp(v, "liquid") == 0)
-        m.state = 1;
-      else
-        error->all(FLERR, "{}: keyword state value '{}' is not solid or liquid", ctx, v);
+      m.state = choice(lmp, ctx, kw, v, {"solid", "liquid"});
       state_set = 1;
     } else {
       int k = 0;
@@ -446,10 +441,11 @@ void FixSLM::pre_force(int)
 
 void FixSLM::ensure_ghosts()
 {
-  if (ghosts_stale) {
-    comm->forward_comm(this);
-    ghosts_stale = 0;
-  }
+  // every change of the state marks the ghosts stale; the per-atom conduction rows
+  // are refreshed with them, once a step even when several pair styles ask
+  if (!ghosts_stale) return;
+  comm->forward_comm(this);
+  ghosts_stale = 0;
   const int nall = atom->nlocal + atom->nghost;
   const int *type = atom->type;
   const double *mass = atom->mass;
