@@ -18,7 +18,8 @@ set(SLM_SOURCES
   src/USER-SLM/fix_slm_dt.cpp
   src/USER-SLM/pair_slm.cpp
   src/USER-SLM/pair_slm_conduction.cpp
-  src/USER-SLM/pair_slm_flow.cpp)
+  src/USER-SLM/pair_slm_flow.cpp
+  src/USER-SLM/pair_slm_surface.cpp)
 
 # a MODULE: symbols of LAMMPS and MPI resolve from the host process at load time
 add_library(slmplugin MODULE ${SLM_SOURCES})

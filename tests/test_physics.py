@@ -37,3 +37,47 @@ def test_kernel_normalised(measured, dim):
     # integral of W = 1 and of r.grad W = -dim (integration by parts), quadrature 1e-9
     assert abs(measured[f"kernel_norm_{dim}d"] - 1.0) <= 1e-9
     assert abs(measured[f"kernel_rgradw_{dim}d"] + dim) <= 1e-9
+
+
+def _sahoo(T, A=4.3e-4):
+    import math
+    R, gamma, k1, a, dH0 = 8314.5, 1.3e-8, 3.18e-3, 0.0022, -1.66e8
+    return 1.943 - A * (T - 1773.0) - R * T * gamma * math.log(1 + k1 * a * math.exp(-dH0 / (R * T)))
+
+
+def test_sahoo_surface_tension(measured):
+    # SPEC 3.4 quotes sigma = 1.86 N/m at T_m = 1773 K (2 decimals: +-0.005), and the
+    # formula written out independently here agrees to round-off at 1773 and 3000 K.
+    # (SPEC's 1.33 N/m at 3000 K is what the printed A = 0.5e-3 gives; with the decided
+    # A = 4.3e-4 the same formula gives 1.41 N/m: see doc/theory.md)
+    assert abs(measured["sahoo_sigma_1773"] - 1.86) <= 0.005
+    for T in (1773, 3000):
+        assert abs(measured[f"sahoo_sigma_{T}"] - _sahoo(T)) <= 1e-9
+    assert abs(_sahoo(3000, A=0.5e-3) - 1.33) <= 0.005
+
+
+def test_linear_surface_tension(measured):
+    # sigma0 + dsigma/dT (T - T_ref) = 1.5 - 4.3e-4 * 1000
+    assert abs(measured["linear_sigma_2700"] - 1.07) <= 1e-12
+
+
+@pytest.mark.parametrize("law", ["sahoo", "linear"])
+def test_dsigma_dT_closed_form(measured, law):
+    # the closed-form derivative against a central difference with step 1e-3 K
+    # (truncation ~ 1e-9 relative, round-off ~ 1e-16 sigma / 1e-3 K ~ 1e-13)
+    assert measured[f"{law}_dsigma_rel_error"] <= 1e-6
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_flat_surface_colour_profile(measured, dim):
+    # SPEC 2.3: with h = 1.5 dx the threshold 0.95 flags exactly one layer of a flat
+    # lattice surface; deep inside C is the lattice sum of W (1 to 0.5 %); |grad C|
+    # integrates to about 1/2 across the half-profile of a free surface (SPEC 2.4)
+    assert measured[f"flat_C_top_{dim}d"] < 0.95 <= measured[f"flat_C_second_{dim}d"]
+    assert abs(measured[f"flat_C_deep_{dim}d"] - 1.0) <= 0.005
+    assert abs(measured[f"flat_gradC_integral_{dim}d"] - 0.5) <= 0.01
+
+
+def test_gradient_correction_solve(measured):
+    # M g = b solved for a well-conditioned symmetric M, to round-off
+    assert measured["moment_solve_error"] <= 1e-12

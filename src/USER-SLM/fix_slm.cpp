@@ -4,6 +4,8 @@
 
 #include "fix_slm.h"
 
+#include "slm_args.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "domain.h"
@@ -26,28 +28,8 @@ using namespace FixConst;
 namespace {
 constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 
-// a number for keyword kw of command ctx, or an error naming both
-double number(LAMMPS *lmp, const std::string &ctx, const char *kw, const char *arg)
-{
-  if (!arg) lmp->error->all(FLERR, "{}: keyword {} needs a value", ctx, kw);
-  if (!utils::is_double(arg))
-    lmp->error->all(FLERR, "{}: keyword {} expects a number, got '{}'", ctx, kw, arg);
-  const double v = std::stod(arg);
-  if (!std::isfinite(v)) lmp->error->all(FLERR, "{}: keyword {} value {} is not finite", ctx, kw, arg);
-  return v;
-}
-// the index of value v among the options of keyword kw, or an error listing them
-int choice(LAMMPS *lmp, const std::string &ctx, const std::string &kw, const char *v,
-           const std::vector<std::string> &options)
-{
-  for (size_t k = 0; k < options.size(); k++)
-    if (options[k] == v) return static_cast<int>(k);
-  std::string list = options[0];
-  for (size_t k = 1; k < options.size(); k++)
-    list += (k + 1 == options.size() ? " or " : ", ") + options[k];
-  lmp->error->all(FLERR, "{}: keyword {} value '{}' is not {}", ctx, kw, v, list);
-  return -1;
-}
+using SLM::choice;
+using SLM::number;
 }    // namespace
 
 /* ----------------------------------------------------------------------
@@ -131,7 +113,7 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
   peratom_freq = 1;
   restart_peratom = 1;
   create_attribute = 1;
-  comm_forward = NCOL;
+  comm_forward = NTHERM;
   comm_reverse = 1;
   time_integrate = 1;
 
@@ -167,14 +149,17 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
   const std::string ctx = fmt::format("Fix slm material {}", arg[iarg]);
 
   SLM::Material m;
-  enum { DENSITY, TS, TL, LATENT, CS, CL, KS, KL, CP, K, MU, SOUND, BETA, TREF, SIGMA, NKEY };
-  const char *names[NKEY] = {"density",   "solidus",   "liquidus",    "latent", "cp_solid",
-                             "cp_liquid", "k_solid",   "k_liquid",    "cp",     "k",
-                             "viscosity", "sound_speed", "beta",      "T_ref",  "surface_tension"};
+  enum { DENSITY, TS, TL, LATENT, CS, CL, KS, KL, CP, K, MU, SOUND, BETA, TREF, SIGMA, DSDT,
+         TSIG, NKEY };
+  const char *names[NKEY] = {"density",   "solidus",     "liquidus", "latent", "cp_solid",
+                             "cp_liquid", "k_solid",     "k_liquid", "cp",     "k",
+                             "viscosity", "sound_speed", "beta",     "T_ref",  "surface_tension",
+                             "dsigma_dT", "T_sigma"};
   double val[NKEY];
   bool set[NKEY] = {false};
   int state_set = 0;
   int krule_set = 0;
+  int sahoo_set = 0;
 
   iarg++;
   while (iarg < narg) {
@@ -182,7 +167,26 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     if (kw == "h" || kw == "material" || kw == "temperature" || kw == "phase_threshold") break;
     if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword {} needs a value", ctx, kw);
     const char *v = arg[iarg + 1];
-    if (kw == "law") {
+    if (kw == "sahoo") {
+      // sahoo GAMMA_S K1 A_S DH0 (kmol/m^2, -, -, J/kmol)
+      const char *what[4] = {"Gamma_s", "k1", "a_s", "dH0"};
+      double sv[4];
+      for (int k = 0; k < 4; k++) {
+        if (iarg + 1 + k >= narg)
+          error->all(FLERR, "{}: keyword sahoo needs 4 values (Gamma_s k1 a_s dH0)", ctx);
+        sv[k] = number(lmp, ctx, fmt::format("sahoo {}", what[k]), arg[iarg + 1 + k]);
+        if (k < 3 && sv[k] <= 0.0)
+          error->all(FLERR, "{}: keyword sahoo value {} = {} must be > 0", ctx, what[k],
+                     arg[iarg + 1 + k]);
+      }
+      m.gamma_s = sv[0];
+      m.k1 = sv[1];
+      m.a_s = sv[2];
+      m.dH0 = sv[3];
+      sahoo_set = 1;
+      iarg += 5;
+      continue;
+    } else if (kw == "law") {
       const int laws[] = {SLM::LAW_CONSTANT, SLM::LAW_MUSHY, SLM::LAW_SMOOTH};
       m.law = laws[choice(lmp, ctx, kw, v, {"constant", "mushy", "smooth"})];
     } else if (kw == "k_mushy") {
@@ -199,9 +203,9 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
       val[k] = number(lmp, ctx, names[k], v);
       set[k] = true;
       // properties are strictly positive, except latent heat, expansion and surface
-      // tension (>= 0)
+      // tension (>= 0) and d sigma/dT (any sign)
       const bool zero_ok = (k == LATENT || k == BETA || k == SIGMA);
-      if (zero_ok ? val[k] < 0.0 : val[k] <= 0.0)
+      if (k != DSDT && (zero_ok ? val[k] < 0.0 : val[k] <= 0.0))
         error->all(FLERR, "{}: keyword {} value {} must be {}", ctx, kw, v,
                    zero_ok ? ">= 0" : "> 0");
     }
@@ -265,7 +269,24 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     m.beta = val[BETA];
     m.Tref = val[TREF];
   }
-  if (set[SIGMA]) m.sigma = val[SIGMA];
+  // surface tension: constant, linear (dsigma_dT + T_sigma) or Sahoo (+ sahoo)
+  if ((set[DSDT] || set[TSIG] || sahoo_set) && !set[SIGMA])
+    error->all(FLERR, "{}: keywords dsigma_dT, T_sigma and sahoo need surface_tension", ctx);
+  if (set[DSDT] != set[TSIG])
+    error->all(FLERR, "{}: keywords dsigma_dT and T_sigma must be given together", ctx);
+  if (sahoo_set && !set[DSDT])
+    error->all(FLERR, "{}: keyword sahoo needs dsigma_dT and T_sigma (Sahoo's -A and T_m)", ctx);
+  if (set[SIGMA] && !set[MU])
+    error->all(FLERR, "{}: keyword surface_tension needs the flow keywords viscosity and "
+               "sound_speed", ctx);
+  if (set[SIGMA]) {
+    m.sigma_law = sahoo_set ? SLM::SIGMA_SAHOO : (set[DSDT] ? SLM::SIGMA_LINEAR : SLM::SIGMA_CONSTANT);
+    m.sigma0 = val[SIGMA];
+    if (set[DSDT]) {
+      m.dsdT = val[DSDT];
+      m.Tsig = val[TSIG];
+    }
+  }
   m.finalize();
   for (int t = lo; t <= hi; t++) {
     if (mat[t].law != SLM::LAW_NONE)
@@ -632,7 +653,7 @@ void FixSLM::copy_arrays(int i, int j, int)
 void FixSLM::set_arrays(int i)
 {
   state[i][COL_H] = state[i][COL_T] = state[i][COL_FL] = NaN;
-  state[i][COL_PHASE] = state[i][COL_RHOE] = 0.0;
+  for (int k = COL_PHASE; k < NCOL; k++) state[i][k] = 0.0;
 }
 
 int FixSLM::pack_exchange(int i, double *buf)
@@ -649,9 +670,9 @@ int FixSLM::unpack_exchange(int nlocal, double *buf)
 
 int FixSLM::pack_restart(int i, double *buf)
 {
-  buf[0] = NCOL + 1;
-  for (int k = 0; k < NCOL; k++) buf[k + 1] = state[i][k];
-  return NCOL + 1;
+  buf[0] = NTHERM + 1;
+  for (int k = 0; k < NTHERM; k++) buf[k + 1] = state[i][k];
+  return NTHERM + 1;
 }
 
 void FixSLM::unpack_restart(int nlocal, int nth)
@@ -660,17 +681,17 @@ void FixSLM::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   m++;
-  for (int k = 0; k < NCOL; k++) state[nlocal][k] = extra[nlocal][m++];
+  for (int k = 0; k < NTHERM; k++) state[nlocal][k] = extra[nlocal][m++];
 }
 
 int FixSLM::size_restart(int)
 {
-  return NCOL + 1;
+  return NTHERM + 1;
 }
 
 int FixSLM::maxsize_restart()
 {
-  return NCOL + 1;
+  return NTHERM + 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -680,7 +701,7 @@ int FixSLM::pack_forward_comm(int n, int *list, double *buf, int, int *)
   int m = 0;
   for (int i = 0; i < n; i++) {
     const double *s = state[list[i]];
-    for (int k = 0; k < NCOL; k++) buf[m++] = s[k];
+    for (int k = 0; k < NTHERM; k++) buf[m++] = s[k];
   }
   return m;
 }
@@ -690,7 +711,7 @@ void FixSLM::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   const int last = first + n;
   for (int i = first; i < last; i++)
-    for (int k = 0; k < NCOL; k++) state[i][k] = buf[m++];
+    for (int k = 0; k < NTHERM; k++) state[i][k] = buf[m++];
 }
 
 int FixSLM::pack_reverse_comm(int n, int first, double *buf)

@@ -126,8 +126,9 @@ void FixSLMDt::reset()
     if (state[i][FixSLM::COL_PHASE] < 0.5 || !m.flow) continue;
     lmin[ACOUSTIC] = std::min(lmin[ACOUSTIC], h / m.sound);
     lmin[VISCOUS] = std::min(lmin[VISCOUS], h * h * rho[i] / m.mu);
-    if (m.sigma > 0.0)
-      lmin[CAPILLARY] = std::min(lmin[CAPILLARY], std::sqrt(rho[i] * h * h * h / (2.0 * M_PI * m.sigma)));
+    const double sigma = m.surface_tension(T);
+    if (sigma > 0.0)
+      lmin[CAPILLARY] = std::min(lmin[CAPILLARY], std::sqrt(rho[i] * h * h * h / (2.0 * M_PI * sigma)));
     const double vmax = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     if (vmax > 0.0) lmin[VELOCITY] = std::min(lmin[VELOCITY], h / vmax);
     const double amax =

@@ -24,6 +24,10 @@ namespace SLM {
 
 enum Law { LAW_NONE = 0, LAW_CONSTANT, LAW_MUSHY, LAW_SMOOTH };
 enum KRule { KRULE_DEFAULT = 0, KRULE_MEAN, KRULE_STEP, KRULE_FRACTION };
+enum SigmaLaw { SIGMA_NONE = 0, SIGMA_CONSTANT, SIGMA_LINEAR, SIGMA_SAHOO };
+
+// universal gas constant in the per-kmol units of Sahoo et al. (SPEC 3.4)
+constexpr double R_GAS_KMOL = 8314.5;    // J/(kmol K)
 
 struct Material {
   int law = LAW_NONE;
@@ -41,7 +45,14 @@ struct Material {
   double sound = 0.0;         // artificial sound speed c_s (m/s)
   double beta = 0.0;          // volumetric thermal expansion (1/K)
   double Tref = 0.0;          // temperature at which the density is rho0 (K)
-  double sigma = 0.0;         // surface tension (N/m), 0 = none
+  // surface tension sigma(T) (pair slm/surface; SPEC 2.4, 3.4):
+  //   constant: sigma0; linear: sigma0 + dsdT (T - Tsig);
+  //   sahoo: sigma0 + dsdT (T - Tsig) - R T Gamma ln(1 + k1 a exp(-dH0/(R T)))
+  int sigma_law = SIGMA_NONE;
+  double sigma0 = 0.0;        // N/m
+  double dsdT = 0.0;          // N/(m K) (Sahoo's -A)
+  double Tsig = 0.0;          // K (Sahoo's T_m)
+  double gamma_s = 0.0, k1 = 0.0, a_s = 0.0, dH0 = 0.0;    // kmol/m^2, -, -, J/kmol
 
   // derived by finalize()
   double Hs = 0.0, Hl = 0.0;  // H(T_S), H(T_L)
@@ -78,6 +89,31 @@ struct Material {
 
   // P = c_s^2 (rho - rho0(T))
   double pressure(double rho, double T) const { return sound * sound * (rho - rho_ref(T)); }
+
+  // Sahoo's adsorption term k1 a exp(-dH0/(R T))
+  double sahoo_ka(double T) const { return k1 * a_s * std::exp(-dH0 / (R_GAS_KMOL * T)); }
+
+  double surface_tension(double T) const
+  {
+    if (sigma_law == SIGMA_NONE) return 0.0;
+    if (sigma_law == SIGMA_CONSTANT) return sigma0;
+    double s = sigma0 + dsdT * (T - Tsig);
+    if (sigma_law == SIGMA_SAHOO) s -= R_GAS_KMOL * T * gamma_s * std::log1p(sahoo_ka(T));
+    return s;
+  }
+
+  // d sigma/dT, in closed form; for Sahoo, with K a = k1 a exp(-dH0/(R T)):
+  // -R Gamma ln(1 + K a) - Gamma dH0 K a / (T (1 + K a))
+  double dsigma_dT(double T) const
+  {
+    if (sigma_law == SIGMA_NONE || sigma_law == SIGMA_CONSTANT) return 0.0;
+    double d = dsdT;
+    if (sigma_law == SIGMA_SAHOO) {
+      const double ka = sahoo_ka(T);
+      d -= R_GAS_KMOL * gamma_s * std::log1p(ka) + gamma_s * dH0 * ka / (T * (1.0 + ka));
+    }
+    return d;
+  }
 
   bool has_phase_change() const { return law == LAW_MUSHY || law == LAW_SMOOTH; }
 

@@ -12,6 +12,7 @@
 #include "fix_slm_temperature.h"
 #include "pair_slm_conduction.h"
 #include "pair_slm_flow.h"
+#include "pair_slm_surface.h"
 
 using namespace LAMMPS_NS;
 
@@ -64,5 +65,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "slm/flow";
   plugin.info = "USER-SLM melt flow: continuity, EOS, Morris viscosity " SLM_VERSION;
   plugin.creator.v1 = (lammpsplugin_factory1 *) &pair_creator<PairSLMFlow>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "pair";
+  plugin.name = "slm/surface";
+  plugin.info = "USER-SLM surface: colour, normal, curvature, CSF + Marangoni " SLM_VERSION;
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &pair_creator<PairSLMSurface>;
   (*reg)(&plugin, lmp);
 }

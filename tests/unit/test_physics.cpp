@@ -2,6 +2,7 @@
 // "name value" lines; tests/test_physics.py asserts them.
 #include "slm_kernel.h"
 #include "slm_material.h"
+#include "slm_surface.h"
 
 #include <algorithm>
 #include <cmath>
@@ -73,6 +74,34 @@ static void kernel_moments(int dim, double &w0, double &w1)
   }
 }
 
+// the Fe-S steel of SPEC 3.4 (Sahoo, DebRoy & McNallan 1988)
+static Material sahoo_steel()
+{
+  Material m;
+  m.sigma_law = SLM::SIGMA_SAHOO;
+  m.sigma0 = 1.943;
+  m.dsdT = -4.3e-4;
+  m.Tsig = 1773.0;
+  m.gamma_s = 1.3e-8;
+  m.k1 = 3.18e-3;
+  m.a_s = 0.0022;
+  m.dH0 = -1.66e8;
+  return m;
+}
+
+// max relative difference between dsigma/dT and a central difference (step 1e-3 K)
+static double dsigma_error(const Material &m, double Tlo, double Thi)
+{
+  double err = 0.0;
+  for (int k = 0; k <= 1000; k++) {
+    const double T = Tlo + (Thi - Tlo) * k / 1000;
+    const double fd = (m.surface_tension(T + 1e-3) - m.surface_tension(T - 1e-3)) / 2e-3;
+    const double an = m.dsigma_dT(T);
+    err = std::max(err, std::fabs(an - fd) / std::max(std::fabs(an), 1e-3));
+  }
+  return err;
+}
+
 int main()
 {
   Material stefan = make(SLM::LAW_SMOOTH, 9.99, 10.01, 1.0, 1.0, 1.0);
@@ -102,5 +131,47 @@ int main()
     std::printf("kernel_norm_%dd %.12f\n", dim, w0);
     std::printf("kernel_rgradw_%dd %.12f\n", dim, w1);
   }
+
+  // surface tension laws
+  Material st = sahoo_steel();
+  std::printf("sahoo_sigma_1773 %.10f\n", st.surface_tension(1773.0));
+  std::printf("sahoo_sigma_3000 %.10f\n", st.surface_tension(3000.0));
+  std::printf("sahoo_dsigma_rel_error %.6e\n", dsigma_error(st, 1500.0, 3500.0));
+  Material lin;
+  lin.sigma_law = SLM::SIGMA_LINEAR;
+  lin.sigma0 = 1.5;
+  lin.dsdT = -4.3e-4;
+  lin.Tsig = 1700.0;
+  std::printf("linear_sigma_2700 %.12f\n", lin.surface_tension(2700.0));
+  std::printf("linear_dsigma_rel_error %.6e\n", dsigma_error(lin, 1500.0, 3500.0));
+
+  // colour profile below a flat lattice surface (h = 1.5 dx): C of the top two
+  // layers and the sum of |grad C| dx over all layers (the half-profile)
+  for (int dim = 2; dim <= 3; dim++) {
+    SLM::CubicSpline k(1.5, dim);
+    double total = 0.0, C0 = 0.0, C1 = 0.0, Cdeep = 0.0;
+    for (int layer = 0; layer < 8; layer++) {
+      double C, g;
+      SLM::flat_layer(k, 1.0, dim, layer, C, g);
+      total += std::fabs(g);
+      if (layer == 0) C0 = C;
+      if (layer == 1) C1 = C;
+      Cdeep = C;
+    }
+    std::printf("flat_C_top_%dd %.6f\n", dim, C0);
+    std::printf("flat_C_second_%dd %.6f\n", dim, C1);
+    std::printf("flat_C_deep_%dd %.6f\n", dim, Cdeep);
+    std::printf("flat_gradC_integral_%dd %.6f\n", dim, total);
+  }
+
+  // kernel-gradient correction: a symmetric moment matrix applied to a known gradient
+  const double M[6] = {0.6, 0.9, 0.7, 0.1, -0.05, 0.2}, g0[3] = {1.0, -2.0, 0.5};
+  const double b[3] = {M[0] * g0[0] + M[3] * g0[1] + M[4] * g0[2],
+                       M[3] * g0[0] + M[1] * g0[1] + M[5] * g0[2],
+                       M[4] * g0[0] + M[5] * g0[1] + M[2] * g0[2]};
+  double g[3];
+  SLM::solve_moment(3, M, b, g);
+  std::printf("moment_solve_error %.6e\n",
+              std::max({std::fabs(g[0] - g0[0]), std::fabs(g[1] - g0[1]), std::fabs(g[2] - g0[2])}));
   return 0;
 }

@@ -1,0 +1,462 @@
+/* ----------------------------------------------------------------------
+   USER-SLM: pair style slm/surface (see doc/pair_slm_surface.md)
+------------------------------------------------------------------------- */
+
+#include "pair_slm_surface.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_slm.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "slm_args.h"
+#include "slm_surface.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+namespace {
+enum { STAGE_COLOUR = 0, STAGE_SURFACE, STAGE_SPREAD };
+constexpr int NFWD = 5;    // n (3), the surface flag and |grad C|
+}    // namespace
+
+PairSLMSurface::PairSLMSurface(LAMMPS *lmp) :
+    PairSLM(lmp, "slm/surface"), threshold(0.95), balanced(1), corrected(1),
+    tangent(1), ca(nullptr), sb(nullptr), sd(nullptr), nmax(0), stage(STAGE_COLOUR)
+{
+  comm_forward = NFWD;
+  comm_reverse = NSB;
+}
+
+PairSLMSurface::~PairSLMSurface()
+{
+  memory->destroy(ca);
+  memory->destroy(sb);
+  memory->destroy(sd);
+}
+
+/* ----------------------------------------------------------------------
+   pair_style slm/surface [threshold C] [delta balanced|plain]
+                          [curvature tangent|morris] [gradient corrected|plain]
+------------------------------------------------------------------------- */
+
+void PairSLMSurface::settings(int narg, char **arg)
+{
+  const std::string ctx = "Pair style slm/surface";
+  threshold = 0.95;
+  balanced = 1;
+  corrected = 1;
+  tangent = 1;
+  int iarg = 0;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
+    if (kw == "threshold") {
+      threshold = SLM::number(lmp, ctx, kw, v);
+      if (!(threshold > 0.0 && threshold <= 1.0))
+        error->all(FLERR, "{}: keyword threshold value {} must be in (0,1]", ctx, v);
+    } else if (kw == "delta") {
+      if (!v) error->all(FLERR, "{}: keyword delta needs a value", ctx);
+      balanced = SLM::choice(lmp, ctx, kw, v, {"plain", "balanced"});
+    } else if (kw == "curvature") {
+      if (!v) error->all(FLERR, "{}: keyword curvature needs a value", ctx);
+      tangent = SLM::choice(lmp, ctx, kw, v, {"morris", "tangent"});
+    } else if (kw == "gradient") {
+      if (!v) error->all(FLERR, "{}: keyword gradient needs a value", ctx);
+      corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected"});
+    } else {
+      error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);
+    }
+    iarg += 2;
+  }
+}
+
+void PairSLMSurface::init_style()
+{
+  PairSLM::init_style();
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (hub->has_material(t) && hub->material(t).sigma_law != SLM::SIGMA_NONE &&
+        !hub->material(t).flow)
+      error->all(FLERR, "Pair style slm/surface: the material of type {} has a surface tension "
+                 "but no flow properties", t);
+}
+
+/* ----------------------------------------------------------------------
+   pass 1 (all pairs): C_i = sum_j V_j W_ij (with j = i), grad C_i = sum_j V_j grad_i W_ij
+   -> surface flag R_i = [C_i < threshold], n_i = grad C_i/|grad C_i|
+   pass 2 (pairs with a surface particle):
+     Morris: kappa_i = -sum_j R_j V_j (n_j - n_i).grad W / sum_j R_j V_j W_ij (with j = i)
+     tangent: kappa_i = -(dim-1) sum_j R_j V_j (n_j - n_i).P_i grad W
+                        / sum_j R_j V_j (x_j - x_i).P_i grad W,   P_i = I - n_i n_i
+       (the divergence of n in the tangent plane, normalised by the first moment
+       of the surface particles in that plane, so it does not depend on how many
+       layers are flagged)
+     grad T_i = M_i^-1 sum_j V_j (T_j - T_i) grad W,  M_i = sum_j V_j grad W (x) (x_j - x_i)
+   force on liquid surface particles (V_i delta_i per unit of the per-mass force):
+     f_i += V_i delta_i [sigma kappa n + dsigma/dT (I - n n) grad T],
+   delta balanced (default): on every liquid particle with a flagged neighbour
+     f_i += 2 V_i |grad C_i| [sigma_i <kappa>_i n_i + (I - n_i n_i) <grad_s sigma>_i]
+   with <.> the Shepard average over the flagged neighbours (pass 3).  A uniform
+   pressure P pushes particle i out of a free surface with exactly 2 P V_i |grad C_i|
+   (the symmetric SPH pressure gradient with no particles outside), so this force
+   holds P = sigma kappa particle by particle, and 2 |grad C| integrates to 1.01
+   across a flat surface.  delta plain: the paper's CSF, delta = |grad C| on the
+   flagged particles with their own kappa and grad_s sigma.
+------------------------------------------------------------------------- */
+
+void PairSLMSurface::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  hub->ensure_ghosts();
+
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  if (atom->nmax > nmax) {
+    nmax = atom->nmax;
+    memory->destroy(ca);
+    memory->destroy(sb);
+    memory->create(ca, nmax, NCA, "slm/surface:ca");
+    memory->create(sb, nmax, NSB, "slm/surface:sb");
+    memory->destroy(sd);
+    memory->create(sd, nmax, NSD, "slm/surface:sd");
+  }
+  for (int i = 0; i < nall; i++) {
+    for (int k = 0; k < NCA; k++) ca[i][k] = 0.0;
+    for (int k = 0; k < NSB; k++) sb[i][k] = 0.0;
+    for (int k = 0; k < NSD; k++) sd[i][k] = 0.0;
+  }
+
+  const double *tk = hub->tk[0];
+  double **state = hub->state;
+  const double *xx = atom->x[0];
+  const int *type = atom->type;
+  const int newton_pair = force->newton_pair;
+  const SLM::CubicSpline kern = hub->kernel;
+  const double cut2 = kern.support() * kern.support();
+  const double w0 = kern.w(0.0);
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  auto vol = [&](int i) { return tk[FixSLM::NTK * i + FixSLM::TK_VOL]; };
+
+  // --- pass 1: colour and its gradient
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double Vi = vol(i);
+    if (Vi == 0.0) continue;
+    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    double *ci = ca[i];
+    ci[CA_C] += Vi * w0;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || rsq == 0.0) continue;
+      const double Vj = vol(j);
+      if (Vj == 0.0) continue;
+      const double r = std::sqrt(rsq);
+      const double W = kern.w(r), wr = kern.dwdr(r) / r;
+      ci[CA_C] += Vj * W;
+      ci[CA_GX] += Vj * wr * dx;
+      ci[CA_GY] += Vj * wr * dy;
+      ci[CA_GZ] += Vj * wr * dz;
+      if (newton_pair || j < nlocal) {
+        double *cj = ca[j];
+        cj[CA_C] += Vi * W;
+        cj[CA_GX] -= Vi * wr * dx;
+        cj[CA_GY] -= Vi * wr * dy;
+        cj[CA_GZ] -= Vi * wr * dz;
+      }
+    }
+  }
+  stage = STAGE_COLOUR;
+  if (newton_pair) comm->reverse_comm(this);
+  for (int i = 0; i < nlocal; i++) {
+    double *s = state[i];
+    const double *c = ca[i];
+    const double g = std::sqrt(c[CA_GX] * c[CA_GX] + c[CA_GY] * c[CA_GY] + c[CA_GZ] * c[CA_GZ]);
+    const bool material = vol(i) > 0.0;
+    const bool surf = material && c[CA_C] < threshold;
+    s[FixSLM::COL_C] = c[CA_C];
+    s[FixSLM::COL_SURF] = surf ? 1.0 : 0.0;
+    // a lone particle has no gradient and so no normal (and no force)
+    const double ig = g > 0.0 ? 1.0 / g : 0.0;
+    s[FixSLM::COL_NX] = c[CA_GX] * ig;
+    s[FixSLM::COL_NY] = c[CA_GY] * ig;
+    s[FixSLM::COL_NZ] = c[CA_GZ] * ig;
+    s[FixSLM::COL_DELTA] = g;    // |grad C| until the force loop turns it into the delta
+    s[FixSLM::COL_KAPPA] = 0.0;
+  }
+  comm->forward_comm(this);
+
+  // --- pass 2: curvature, temperature gradient and its moment matrix
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double Vi = vol(i);
+    if (Vi == 0.0) continue;
+    const double *si = state[i];
+    const bool ri = si[FixSLM::COL_SURF] > 0.5;
+    const double Ti = tk[FixSLM::NTK * i + FixSLM::TK_T];
+    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    double *bi = sb[i];
+    if (ri) bi[SB_KDEN] += Vi * w0;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *sj = state[j];
+      const bool rj = sj[FixSLM::COL_SURF] > 0.5;
+      if (!ri && !rj) continue;
+      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || rsq == 0.0) continue;
+      const double Vj = vol(j);
+      if (Vj == 0.0) continue;
+      const double r = std::sqrt(rsq);
+      const double W = kern.w(r), wr = kern.dwdr(r) / r;
+      // (n_j - n_i).grad_i W and (T_j - T_i) grad_i W serve both ends of the pair
+      const double dn = wr *
+          ((sj[FixSLM::COL_NX] - si[FixSLM::COL_NX]) * dx +
+           (sj[FixSLM::COL_NY] - si[FixSLM::COL_NY]) * dy +
+           (sj[FixSLM::COL_NZ] - si[FixSLM::COL_NZ]) * dz);
+      const double dT = (tk[FixSLM::NTK * j + FixSLM::TK_T] - Ti) * wr;
+      const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
+                           -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
+      // tangential parts P r_ij = r_ij - (n.r_ij) n seen from either end
+      double qi = 0.0, pri = 0.0, qj = 0.0, prj = 0.0;
+      if (ri && rj && tangent) {
+        const double *ni = si + FixSLM::COL_NX, *nj = sj + FixSLM::COL_NX;
+        const double dnx = nj[0] - ni[0], dny = nj[1] - ni[1], dnz = nj[2] - ni[2];
+        const double dnr = dnx * dx + dny * dy + dnz * dz;
+        const double nir = ni[0] * dx + ni[1] * dy + ni[2] * dz;
+        const double njr = nj[0] * dx + nj[1] * dy + nj[2] * dz;
+        const double dnni = dnx * ni[0] + dny * ni[1] + dnz * ni[2];
+        const double dnnj = dnx * nj[0] + dny * nj[1] + dnz * nj[2];
+        qi = wr * (dnr - dnni * nir);
+        qj = wr * (dnr - dnnj * njr);
+        pri = -wr * (rsq - nir * nir);
+        prj = -wr * (rsq - njr * njr);
+      }
+      if (ri) {
+        if (rj) {
+          bi[SB_KNUM] += Vj * dn;
+          bi[SB_KDEN] += Vj * W;
+          bi[SB_QNUM] += Vj * qi;
+          bi[SB_QDEN] += Vj * pri;
+        }
+        bi[SB_TX] += Vj * dT * dx;
+        bi[SB_TY] += Vj * dT * dy;
+        bi[SB_TZ] += Vj * dT * dz;
+        for (int k = 0; k < 6; k++) bi[SB_MXX + k] += Vj * m[k];
+      }
+      if (rj && (newton_pair || j < nlocal)) {
+        // seen from j: grad_j W_ji = -grad_i W_ij and x_i - x_j = -r_ij, so each
+        // sum keeps its sign with V_i in place of V_j
+        double *bj = sb[j];
+        if (ri) {
+          bj[SB_KNUM] += Vi * dn;
+          bj[SB_KDEN] += Vi * W;
+          bj[SB_QNUM] += Vi * qj;
+          bj[SB_QDEN] += Vi * prj;
+        }
+        bj[SB_TX] += Vi * dT * dx;
+        bj[SB_TY] += Vi * dT * dy;
+        bj[SB_TZ] += Vi * dT * dz;
+        for (int k = 0; k < 6; k++) bj[SB_MXX + k] += Vi * m[k];
+      }
+    }
+  }
+  stage = STAGE_SURFACE;
+  if (newton_pair) comm->reverse_comm(this);
+
+  // --- curvature and surface gradient of sigma of the flagged particles
+  const int dim = domain->dimension;
+  for (int i = 0; i < nlocal; i++) {
+    double *s = state[i];
+    double *e = sd[i];
+    if (s[FixSLM::COL_SURF] < 0.5) continue;
+    const double *b = sb[i];
+    // KDEN = sum_j R_j V_j W_ij > 0: it holds the particle itself
+    double kappa = -b[SB_KNUM] / b[SB_KDEN];
+    // tangent: the estimate is the curvature of the parallel surface through the particle
+    // centres, which lie half a spacing inside the free surface (each particle
+    // fills a cell of side dx = V^(1/dim)): k_surface = k / (1 + k dx/2) per
+    // principal curvature (equal ones assumed; radii below dx, unresolved, are
+    // not amplified further)
+    if (tangent) {
+      kappa = b[SB_QDEN] > 0.0 ? -(dim - 1) * b[SB_QNUM] / b[SB_QDEN] : 0.0;
+      kappa /= std::max(0.5, 1.0 + kappa / (dim - 1) * 0.5 * std::pow(vol(i), 1.0 / dim));
+    }
+    e[SD_K] = kappa;
+    const SLM::Material &mat = hub->material(type[i]);
+    const double dsdT = mat.dsigma_dT(s[FixSLM::COL_T]);
+    if (dsdT == 0.0) continue;
+    const double plain[3] = {b[SB_TX], b[SB_TY], b[SB_TZ]};
+    double gT[3] = {plain[0], plain[1], plain[2]};
+    if (corrected) SLM::solve_moment(dim, b + SB_MXX, plain, gT);
+    const double *n = s + FixSLM::COL_NX;
+    const double ndT = n[0] * gT[0] + n[1] * gT[1] + n[2] * gT[2];
+    for (int d = 0; d < 3; d++) e[SD_GX + d] = dsdT * (gT[d] - n[d] * ndT);
+  }
+
+  // --- pass 3 (balanced): Shepard averages of kappa and grad_s sigma over the
+  // flagged neighbours, for every particle near the surface
+  if (balanced) {
+    stage = STAGE_SPREAD;
+    comm->forward_comm(this);
+    for (int i = 0; i < nlocal; i++)
+      if (state[i][FixSLM::COL_SURF] > 0.5) {
+        const double Vw = vol(i) * w0;
+        sd[i][SD_AW] += Vw;
+        for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vw * sd[i][SD_K + k];
+      }
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      const double Vi = vol(i);
+      if (Vi == 0.0) continue;
+      const bool ri = state[i][FixSLM::COL_SURF] > 0.5;
+      const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+      const int *jlist = firstneigh[i];
+      const int jnum = numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const bool rj = state[j][FixSLM::COL_SURF] > 0.5;
+        if (!ri && !rj) continue;
+        const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cut2) continue;
+        const double Vj = vol(j);
+        if (Vj == 0.0) continue;
+        const double W = kern.w(std::sqrt(rsq));
+        if (rj) {
+          sd[i][SD_AW] += Vj * W;
+          for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vj * W * sd[j][SD_K + k];
+        }
+        if (ri && (newton_pair || j < nlocal)) {
+          sd[j][SD_AW] += Vi * W;
+          for (int k = 0; k < 4; k++) sd[j][SD_AK + k] += Vi * W * sd[i][SD_K + k];
+        }
+      }
+    }
+    if (newton_pair) comm->reverse_comm(this);
+  }
+
+  // --- the force on owned liquid particles: flagged ones (plain), or all with a
+  // flagged neighbour (balanced)
+  double **f = atom->f;
+  for (int i = 0; i < nlocal; i++) {
+    double *s = state[i];
+    const double *e = sd[i];
+    const bool surf = s[FixSLM::COL_SURF] > 0.5;
+    double kappa = 0.0, gs[3] = {0.0, 0.0, 0.0};
+    if (balanced && e[SD_AW] > 0.0) {
+      const double iw = 1.0 / e[SD_AW];
+      kappa = e[SD_AK] * iw;
+      const double *n = s + FixSLM::COL_NX;
+      const double g[3] = {e[SD_AGX] * iw, e[SD_AGY] * iw, e[SD_AGZ] * iw};
+      const double ng = n[0] * g[0] + n[1] * g[1] + n[2] * g[2];
+      for (int d = 0; d < 3; d++) gs[d] = g[d] - n[d] * ng;
+    } else if (!balanced && surf) {
+      kappa = e[SD_K];
+      for (int d = 0; d < 3; d++) gs[d] = e[SD_GX + d];
+    }
+    const double delta = balanced ? (e[SD_AW] > 0.0 ? 2.0 * s[FixSLM::COL_DELTA] : 0.0)
+                                  : (surf ? s[FixSLM::COL_DELTA] : 0.0);
+    s[FixSLM::COL_KAPPA] = kappa;
+    s[FixSLM::COL_DELTA] = delta;
+    const SLM::Material &mat = hub->material(type[i]);
+    if (delta == 0.0 || s[FixSLM::COL_PHASE] < 0.5 || mat.sigma_law == SLM::SIGMA_NONE) continue;
+    const double sk = mat.surface_tension(s[FixSLM::COL_T]) * kappa;
+    const double scale = vol(i) * delta;
+    const double *n = s + FixSLM::COL_NX;
+    for (int d = 0; d < 3; d++) f[i][d] += scale * (sk * n[d] + gs[d]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairSLMSurface::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  if (stage == STAGE_SPREAD) {
+    for (int i = first; i < first + n; i++)
+      for (int k = SD_AW; k < NSD; k++) buf[m++] = sd[i][k];
+  } else if (stage == STAGE_COLOUR) {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < NCA; k++) buf[m++] = ca[i][k];
+  } else {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < NSB; k++) buf[m++] = sb[i][k];
+  }
+  return m;
+}
+
+void PairSLMSurface::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  if (stage == STAGE_SPREAD) {
+    for (int i = 0; i < n; i++)
+      for (int k = SD_AW; k < NSD; k++) sd[list[i]][k] += buf[m++];
+  } else if (stage == STAGE_COLOUR) {
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < NCA; k++) ca[list[i]][k] += buf[m++];
+  } else {
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < NSB; k++) sb[list[i]][k] += buf[m++];
+  }
+}
+
+// ghosts need the normal, the surface flag and |grad C| of their owners for
+// pass 2, and the scatter weight for pass 3
+int PairSLMSurface::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  double **state = hub->state;
+  int m = 0;
+  if (stage == STAGE_SPREAD) {
+    for (int i = 0; i < n; i++)
+      for (int k = SD_K; k < SD_AW; k++) buf[m++] = sd[list[i]][k];
+    return m;
+  }
+  for (int i = 0; i < n; i++) {
+    const double *s = state[list[i]];
+    buf[m++] = s[FixSLM::COL_NX];
+    buf[m++] = s[FixSLM::COL_NY];
+    buf[m++] = s[FixSLM::COL_NZ];
+    buf[m++] = s[FixSLM::COL_SURF];
+    buf[m++] = s[FixSLM::COL_DELTA];
+  }
+  return m;
+}
+
+void PairSLMSurface::unpack_forward_comm(int n, int first, double *buf)
+{
+  double **state = hub->state;
+  int m = 0;
+  if (stage == STAGE_SPREAD) {
+    for (int i = first; i < first + n; i++)
+      for (int k = SD_K; k < SD_AW; k++) sd[i][k] = buf[m++];
+    return;
+  }
+  for (int i = first; i < first + n; i++) {
+    double *s = state[i];
+    s[FixSLM::COL_NX] = buf[m++];
+    s[FixSLM::COL_NY] = buf[m++];
+    s[FixSLM::COL_NZ] = buf[m++];
+    s[FixSLM::COL_SURF] = buf[m++];
+    s[FixSLM::COL_DELTA] = buf[m++];
+  }
+}
+
+double PairSLMSurface::memory_usage()
+{
+  return static_cast<double>(nmax) * (NCA + NSB + NSD) * sizeof(double);
+}

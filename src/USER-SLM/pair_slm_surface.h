@@ -1,0 +1,48 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   USER-SLM: pair style slm/surface (SPEC 2.3, 2.4): colour function over
+   all material particles, surface flag, unit normal, Morris (2000)
+   curvature from reliable normals, and the continuum surface force with
+   the Marangoni term on liquid surface particles.  The per-atom results
+   go to the surface columns of fix slm (dumps, Python, fix slm/loss).
+------------------------------------------------------------------------- */
+
+#ifndef LMP_PAIR_SLM_SURFACE_H
+#define LMP_PAIR_SLM_SURFACE_H
+
+#include "pair_slm.h"
+
+namespace LAMMPS_NS {
+
+class PairSLMSurface : public PairSLM {
+ public:
+  PairSLMSurface(class LAMMPS *);
+  ~PairSLMSurface() override;
+  void settings(int, char **) override;
+  void init_style() override;
+  void compute(int, int) override;
+  double memory_usage() override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+
+  // colour sums (pass 1) and surface sums (pass 2), owned + ghost
+  enum { CA_C = 0, CA_GX, CA_GY, CA_GZ, NCA };
+  enum { SB_KNUM = 0, SB_KDEN, SB_QNUM, SB_QDEN, SB_TX, SB_TY, SB_TZ, SB_MXX, SB_MYY, SB_MZZ, SB_MXY, SB_MXZ,
+         SB_MYZ, NSB };
+  // kappa and grad_s sigma of flagged particles (forward), and their Shepard sums
+  // over the flagged neighbours (reverse): weight, kappa, grad_s sigma
+  enum { SD_K = 0, SD_GX, SD_GY, SD_GZ, SD_AW, SD_AK, SD_AGX, SD_AGY, SD_AGZ, NSD };
+
+ protected:
+  double threshold;          // surface flag: C < threshold
+  int balanced;              // delta 2 |grad C| on all near-surface particles (else plain CSF)
+  int corrected;             // kernel-gradient correction of grad T on surface particles
+  int tangent;               // curvature: tangential moment, moved to the surface (else Morris)
+  double **ca, **sb, **sd;
+  int nmax, stage;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
