@@ -197,6 +197,48 @@ CASES.update({
                             ["slm/flow", "delta", "needs a value"]),
     "flow_unknown_keyword": ([FLOWHUB], ["pair_style slm/flow gamma 7"],
                              ["slm/flow", "unknown keyword", "'gamma'"]),
+    # --- surface tension laws (material keywords)
+    "dsigma_without_sigma": ([], ["fix hub all slm h 1e-4 " + FLOWMAT + " dsigma_dT -4e-4 T_sigma 1700"],
+                             ["material 1", "dsigma_dT, T_sigma and sahoo need surface_tension"]),
+    "dsigma_without_T_sigma": ([], ["fix hub all slm h 1e-4 " + FLOWMAT +
+                                    " surface_tension 1.5 dsigma_dT -4e-4"],
+                               ["material 1", "dsigma_dT and T_sigma", "together"]),
+    "dsigma_not_number": ([], ["fix hub all slm h 1e-4 " + FLOWMAT +
+                               " surface_tension 1.5 dsigma_dT steep T_sigma 1700"],
+                          ["material 1", "keyword dsigma_dT", "'steep'"]),
+    "sahoo_without_linear": ([], ["fix hub all slm h 1e-4 " + FLOWMAT +
+                                  " surface_tension 1.943 sahoo 1.3e-8 3.18e-3 0.0022 -1.66e8"],
+                             ["material 1", "sahoo needs dsigma_dT and T_sigma"]),
+    "sahoo_too_few": ([], ["fix hub all slm h 1e-4 " + FLOWMAT +
+                           " surface_tension 1.943 dsigma_dT -4.3e-4 T_sigma 1773 sahoo 1.3e-8 3.18e-3"],
+                      ["material 1", "sahoo needs 4 values"]),
+    "sahoo_k1_negative": ([], ["fix hub all slm h 1e-4 " + FLOWMAT + " surface_tension 1.943 "
+                               "dsigma_dT -4.3e-4 T_sigma 1773 sahoo 1.3e-8 -3 0.0022 -1.66e8"],
+                          ["material 1", "sahoo", "k1", "-3", "> 0"]),
+    "sahoo_not_number": ([], ["fix hub all slm h 1e-4 " + FLOWMAT + " surface_tension 1.943 "
+                              "dsigma_dT -4.3e-4 T_sigma 1773 sahoo 1.3e-8 3.18e-3 lots -1.66e8"],
+                         ["material 1", "sahoo a_s", "'lots'"]),
+    "sigma_without_flow": ([], ["fix hub all slm h 1e-4 " + mat(surface_tension="1.5")],
+                           ["material 1", "surface_tension needs", "viscosity and sound_speed"]),
+    # --- pair slm/surface
+    "surface_no_hub": ([], ["pair_style slm/surface", "pair_coeff * *", "run 0"],
+                       ["slm/surface", "requires fix slm"]),
+    "surface_threshold_range": ([FLOWHUB], ["pair_style slm/surface threshold 1.5"],
+                                ["slm/surface", "threshold", "1.5", "(0,1]"]),
+    "surface_threshold_type": ([FLOWHUB], ["pair_style slm/surface threshold high"],
+                               ["slm/surface", "threshold", "'high'"]),
+    "surface_threshold_no_value": ([FLOWHUB], ["pair_style slm/surface threshold"],
+                                   ["slm/surface", "threshold", "needs a value"]),
+    "surface_delta_unknown": ([FLOWHUB], ["pair_style slm/surface delta flat"],
+                              ["slm/surface", "delta", "'flat'", "plain or balanced"]),
+    "surface_curvature_unknown": ([FLOWHUB], ["pair_style slm/surface curvature mean"],
+                                  ["slm/surface", "curvature", "'mean'", "morris or tangent"]),
+    "surface_gradient_unknown": ([FLOWHUB], ["pair_style slm/surface gradient sph"],
+                                 ["slm/surface", "gradient", "'sph'", "plain or corrected"]),
+    "surface_unknown_keyword": ([FLOWHUB], ["pair_style slm/surface kappa 1"],
+                                ["slm/surface", "unknown keyword", "'kappa'"]),
+    "surface_cutoff_mismatch": ([FLOWHUB, "pair_style slm/surface"], ["pair_coeff * * 2e-4", "run 0"],
+                                ["slm/surface", "cutoff 0.0002", "2h = 0.0003"]),
     # --- fix slm/dt
     "dt_no_N": ([FLOWHUB], ["fix dt all slm/dt"], ["slm/dt", "N"]),
     "dt_N_zero": ([FLOWHUB], ["fix dt all slm/dt 0"], ["slm/dt", "positive integer", "'0'"]),

@@ -83,14 +83,20 @@ def run_deck(deck, variables=None, np=1, cwd=None, log="log.lammps", progress=No
 
 
 def read_dump(path):
-    """Frames of a 'dump custom' text file: list of (timestep, {column: numpy array})."""
+    """Frames of a 'dump custom' text file: list of (timestep, {column: numpy array}).
+
+    With 'dump_modify time yes' the frame's time is in the column dict as "time"."""
     import numpy as np
     frames = []
     with open(path) as f:
+        time = None
         while True:
             line = f.readline()
             if not line:
                 break
+            if line.startswith("ITEM: TIME") and not line.startswith("ITEM: TIMESTEP"):
+                time = float(f.readline())
+                continue
             if not line.startswith("ITEM: TIMESTEP"):
                 continue
             step = int(f.readline())
@@ -100,7 +106,11 @@ def read_dump(path):
                 f.readline()
             cols = f.readline().split()[2:]
             data = np.loadtxt([f.readline() for _ in range(n)], ndmin=2)
-            frames.append((step, {c: data[:, k] for k, c in enumerate(cols)}))
+            frame = {c: data[:, k] for k, c in enumerate(cols)}
+            if time is not None:
+                frame["time"] = time
+                time = None
+            frames.append((step, frame))
     return frames
 
 

@@ -77,16 +77,6 @@ void PairSLMSurface::settings(int narg, char **arg)
   }
 }
 
-void PairSLMSurface::init_style()
-{
-  PairSLM::init_style();
-  for (int t = 1; t <= atom->ntypes; t++)
-    if (hub->has_material(t) && hub->material(t).sigma_law != SLM::SIGMA_NONE &&
-        !hub->material(t).flow)
-      error->all(FLERR, "Pair style slm/surface: the material of type {} has a surface tension "
-                 "but no flow properties", t);
-}
-
 /* ----------------------------------------------------------------------
    pass 1 (all pairs): C_i = sum_j V_j W_ij (with j = i), grad C_i = sum_j V_j grad_i W_ij
    -> surface flag R_i = [C_i < threshold], n_i = grad C_i/|grad C_i|

@@ -18,7 +18,6 @@ class PairSLMSurface : public PairSLM {
   PairSLMSurface(class LAMMPS *);
   ~PairSLMSurface() override;
   void settings(int, char **) override;
-  void init_style() override;
   void compute(int, int) override;
   double memory_usage() override;
   int pack_forward_comm(int, int *, double *, int, int *) override;

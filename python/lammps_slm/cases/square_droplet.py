@@ -12,7 +12,7 @@ DESCRIPTION = "2-D square drop relaxes to a circle: R = a/sqrt(pi), P = sigma/R,
 DECK = EXAMPLES / "square_droplet" / "in.square_droplet"
 A, RHO0, C, SIGMA, MU = 2e-4, 1000.0, 3.0, 0.0028, 0.185
 # n: particles per side (paper: 50); tend: long enough for equilibrium
-RESOLUTIONS = {"ci": {"n": 25, "tend": 0.03, "dtout": 2.5e-4},
+RESOLUTIONS = {"ci": {"n": 25, "tend": 0.02, "dtout": 1e-4},
                "paper": {"n": 50, "tend": 0.04, "dtout": 1e-4}}
 SNAPSHOTS = (1e-4, 4e-4)    # the paper's shapes (s)
 
@@ -63,10 +63,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
                          log="log.square_droplet", progress=progress)
     th = read_thermo(log)
     frames = read_dump(outdir / "square.dump")
-    dt = th["Dt"][-1]
-    # dumps come at multiples of dtout; the time of a step is step * dt (dt is constant:
-    # the viscous limit is active throughout)
-    times = np.array([s * dt for s, _ in frames])
+    times = np.array([fr["time"] for _, fr in frames])    # dump_modify time yes
     shapes = [shape(fr, dx) for _, fr in frames]
     circ = np.array([s["circularity"] for s in shapes])
     above = np.nonzero(circ >= 0.99)[0]

@@ -12,7 +12,7 @@ DESCRIPTION = "circular (2-D) and spherical (3-D) drops at rest: P = (d-1) sigma
 DECK = EXAMPLES / "static_drop" / "in.static_drop"
 RHO0, C, DX, SIGMA, MU = 1000.0, 10.0, 5.0e-5, 1.0, 1.0
 # drop radii in lattice spacings, per dimension; tend: about 3 viscous times R^2 rho/mu
-RESOLUTIONS = {"ci": {"2": (15, 25), "3": (8, 12), "tend": 2.5e-3},
+RESOLUTIONS = {"ci": {"2": (15, 25), "3": (8, 10), "tend": 2.5e-3},
                "paper": {"2": (20, 40), "3": (12, 20), "tend": 4e-3}}
 TOL = 0.05
 

@@ -1,0 +1,127 @@
+"""Surface tension (issue 4): verification cases at CI resolution, flat surface at
+rest, 1 vs 2 ranks, newton on/off, restart."""
+
+import numpy as np
+import pytest
+
+from conftest import write_deck
+from lammps_slm.run import read_dump, run_deck
+from test_flow import verify
+from test_flow_invariance import assert_same, run_case
+
+# a liquid cube on a solid slab (3-D), heated on one side so that sigma(T) varies
+# along its surface: capillary and Marangoni forces, conduction, walls, gravity
+FLUID = "density 7200 law constant cp 700 k 30 viscosity 6e-3 sound_speed 10 beta 0 T_ref 1800"
+
+
+def geometry(newton="on"):
+    return [f"newton {newton}", "units si", "atom_style sph", "boundary f f f",
+            "atom_modify map array", "lattice sc 1e-4 origin 0.5 0.5 0.5",
+            "region box block -4 10 -4 10 -4 10", "create_box 2 box",
+            "region slab block -3 9 -3 9 -3 0", "create_atoms 1 region slab",
+            "region cube block 1 6 1 6 0 5", "create_atoms 2 region cube",
+            f"mass * {7200e-12}", "neighbor 1e-5 bin"]
+
+
+STYLES = [
+    "variable T0 atom 1800+20000*x",
+    "fix hub all slm h 1.5e-4 temperature v_T0 "
+    f"material 1 {FLUID} state solid "
+    f"material 2 {FLUID} state liquid surface_tension 1.5 dsigma_dT -4e-4 T_sigma 1800",
+    "pair_style hybrid/overlay slm/flow slm/conduction slm/surface",
+    "pair_coeff * * slm/flow", "pair_coeff * * slm/conduction", "pair_coeff * * slm/surface",
+    "fix g all gravity 9.81 vector 0 0 -1",
+    "fix dt all slm/dt 1",
+    "thermo 50",
+]
+
+
+@pytest.mark.mpi
+def test_static_drops(tmp_path):
+    """Circular (2-D, R = 15 and 25 dx) and spherical (3-D, R = 8 and 10 dx) drops at
+    rest: interior pressure within 5 % of (d-1) sigma/R and the mean curvature of the
+    surface particles within 5 % of (d-1)/R (issue 4)."""
+    r = verify("static_drop", tmp_path)
+    for name, c in r["criteria"].items():
+        assert c["value"] <= 0.05, name
+    m = r["metrics"]
+    # the pressure error falls with the radius in lattice spacings (first order in dx/R)
+    for dim, (a, b) in (("2d", (15, 25)), ("3d", (8, 10))):
+        assert abs(m[f"{dim}_R{b}_pressure_ratio"] - 1) < abs(m[f"{dim}_R{a}_pressure_ratio"] - 1)
+
+
+@pytest.mark.mpi
+def test_square_droplet(tmp_path):
+    """SPEC 3.2 at 25 x 25 particles: the square relaxes to a circle (circularity
+    >= 0.99) of radius a/sqrt(pi) within 1 %, interior pressure sigma/R within 5 %."""
+    m = verify("square_droplet", tmp_path, np_=2)["metrics"]
+    assert m["circularity_initial"] < 0.81
+    assert m["circularity_final"] >= 0.99
+    assert abs(m["radius_rel_error"]) <= 0.01
+    assert abs(m["pressure_rel_error"]) <= 0.05
+    assert m["time_to_circularity_0.99_s"] < m["t_end"]
+
+
+@pytest.mark.mpi
+def test_flat_surface_stays_at_rest(tmp_path):
+    """A periodic liquid layer on a solid floor settling under gravity: surface
+    tension on a flat surface adds no force (kappa = 0, no self-acceleration), so
+    the motion equals that without surface tension to round-off."""
+    def lines(sigma):
+        return ["units si", "atom_style sph", "boundary p p f", "atom_modify map array",
+                "lattice sc 1e-4 origin 0.5 0.5 0.5", "region box block 0 6 0 6 -3 10",
+                "create_box 2 box", "region floor block 0 6 0 6 -3 0",
+                "region layer block 0 6 0 6 0 6", "create_atoms 1 region floor",
+                "create_atoms 2 region layer", f"mass * {1000e-12}", "neighbor 1e-5 bin",
+                "fix hub all slm h 1.5e-4 temperature 300 "
+                "material 1 density 1000 law constant cp 4000 k 0.6 state solid "
+                "viscosity 0.01 sound_speed 2 beta 0 T_ref 300 "
+                "material 2 density 1000 law constant cp 4000 k 0.6 state liquid "
+                f"viscosity 0.01 sound_speed 2 beta 0 T_ref 300 surface_tension {sigma}",
+                "pair_style hybrid/overlay slm/flow slm/surface",
+                "pair_coeff * * slm/flow", "pair_coeff * * slm/surface",
+                "fix g all gravity 9.81 vector 0 0 -1", "timestep 2e-5", "run 300"]
+    plain = run_case(tmp_path, "sigma0", lines("0"), 1, by_site=False)
+    d = tmp_path / "sigma"
+    d.mkdir()
+    write_deck(d / "in.t", lines("0.07") + [
+        "write_dump all custom final.dump id x y z vx vy vz f_hub[2] f_hub[10] f_hub[11] "
+        "type modify sort id format float %.17g"])
+    run_deck(d / "in.t", np=1, cwd=d)
+    fr = read_dump(d / "final.dump")[-1][1]
+    top = (fr["type"] == 2) & (fr["z"] > fr["z"][fr["type"] == 2].max() - 5e-5)
+    # exactly the top layer of the liquid is flagged, and its curvature vanishes
+    assert np.array_equal(fr["f_hub[11]"][fr["type"] == 2] > 0.5, top[fr["type"] == 2])
+    assert np.max(np.abs(fr["f_hub[10]"][top])) <= 1e-6    # 1/m, against 1/dx = 1e4
+    assert np.max(np.abs(plain["vz"])) > 1e-5    # the layer does settle
+    vscale = max(np.max(np.abs(plain[k])) for k in ("vx", "vy", "vz"))
+    for k in ("vx", "vy", "vz"):
+        assert np.max(np.abs(fr[k] - plain[k])) <= 1e-9 * vscale, k
+    assert np.max(np.abs(fr["z"] - plain["z"])) <= 1e-12 * np.max(np.abs(plain["z"]))
+
+
+@pytest.mark.mpi
+def test_surface_ranks_and_newton(tmp_path):
+    """Capillary and Marangoni forces on a liquid cube on a solid slab: the same
+    positions, velocities and temperatures on 1 and 2 ranks, newton on/off, after
+    200 steps (1e-10 relative)."""
+    ref = run_case(tmp_path, "np1_on", geometry("on") + STYLES + ["run 200"], 1)
+    assert np.max(np.abs(ref["vx"])) > 1e-3    # surface tension drives the cube
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = run_case(tmp_path, f"np{np_}_{newton}", geometry(newton) + STYLES + ["run 200"], np_)
+        assert_same(ref, got, 1e-10)
+
+
+@pytest.mark.mpi
+def test_surface_restart_continues_exactly(tmp_path):
+    straight = run_case(tmp_path, "straight", geometry() + STYLES + ["run 200"], 2, by_site=False)
+    d = tmp_path / "two"
+    d.mkdir()
+    write_deck(d / "in.a", geometry() + STYLES + ["run 100", "write_restart half.rst"])
+    run_deck(d / "in.a", np=2, cwd=d, log="log.a")
+    write_deck(d / "in.b", ["read_restart half.rst", "neighbor 1e-5 bin"] + STYLES +
+               ["run 100", "write_dump all custom final.dump id x y z vx vy vz f_hub[2] "
+                "modify sort id format float %.17g"])
+    run_deck(d / "in.b", np=2, cwd=d, log="log.b")
+    from test_flow_invariance import final_state
+    assert_same(straight, final_state(d, by_site=False), 1e-12)
