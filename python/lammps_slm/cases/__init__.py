@@ -1,7 +1,8 @@
 """Verification cases: each module has NAME, DESCRIPTION, RESOLUTIONS and
 run(resolution, np_ranks, outdir, ...) returning metrics, references and verdict."""
 
-from . import hydrostatic, poiseuille, square_droplet, static_drop, stefan, thermal_expansion
+from . import (hydrostatic, marangoni_layer, oscillating_drop, poiseuille, square_droplet,
+               static_drop, stefan, thermal_expansion)
 
 CASES = {m.NAME: m for m in (stefan, hydrostatic, poiseuille, thermal_expansion, static_drop,
-                              square_droplet)}
+                              square_droplet, oscillating_drop, marangoni_layer)}
