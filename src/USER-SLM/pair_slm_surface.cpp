@@ -195,10 +195,11 @@ void PairSLMSurface::compute(int eflag, int vflag)
     if (Vi == 0.0) continue;
     const double *si = state[i];
     const bool ri = si[FixSLM::COL_SURF] > 0.5;
+    const bool li = ri && si[FixSLM::COL_PHASE] > 0.5;    // a liquid surface particle
     const double Ti = tk[FixSLM::NTK * i + FixSLM::TK_T];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
     double *bi = sb[i];
-    if (ri) bi[SB_KDEN] += Vi * w0;
+    if (li) bi[SB_KDEN] += Vi * w0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
@@ -206,6 +207,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const double *sj = state[j];
       const bool rj = sj[FixSLM::COL_SURF] > 0.5;
       if (!ri && !rj) continue;
+      const bool lj = rj && sj[FixSLM::COL_PHASE] > 0.5;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2 || rsq == 0.0) continue;
@@ -223,7 +225,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
                            -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
       // tangential parts P r_ij = r_ij - (n.r_ij) n seen from either end
       double qi = 0.0, pri = 0.0, qj = 0.0, prj = 0.0;
-      if (ri && rj && tangent) {
+      if (li && lj && tangent) {
         const double *ni = si + FixSLM::COL_NX, *nj = sj + FixSLM::COL_NX;
         const double dnx = nj[0] - ni[0], dny = nj[1] - ni[1], dnz = nj[2] - ni[2];
         const double dnr = dnx * dx + dny * dy + dnz * dz;
@@ -237,7 +239,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
         prj = -wr * (rsq - njr * njr);
       }
       if (ri) {
-        if (rj) {
+        if (li && lj) {
           bi[SB_KNUM] += Vj * dn;
           bi[SB_KDEN] += Vj * W;
           bi[SB_QNUM] += Vj * qi;
@@ -252,7 +254,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
         // seen from j: grad_j W_ji = -grad_i W_ij and x_i - x_j = -r_ij, so each
         // sum keeps its sign with V_i in place of V_j
         double *bj = sb[j];
-        if (ri) {
+        if (li && lj) {
           bj[SB_KNUM] += Vi * dn;
           bj[SB_KDEN] += Vi * W;
           bj[SB_QNUM] += Vi * qj;
@@ -273,7 +275,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
   for (int i = 0; i < nlocal; i++) {
     double *s = state[i];
     double *e = sd[i];
-    if (s[FixSLM::COL_SURF] < 0.5) continue;
+    if (s[FixSLM::COL_SURF] < 0.5 || s[FixSLM::COL_PHASE] < 0.5) continue;
     const double *b = sb[i];
     // KDEN = sum_j R_j V_j W_ij > 0: it holds the particle itself
     double kappa = -b[SB_KNUM] / b[SB_KDEN];
@@ -303,8 +305,11 @@ void PairSLMSurface::compute(int eflag, int vflag)
   if (balanced) {
     stage = STAGE_SPREAD;
     comm->forward_comm(this);
+    auto liquid_surface = [&](int k) {
+      return state[k][FixSLM::COL_SURF] > 0.5 && state[k][FixSLM::COL_PHASE] > 0.5;
+    };
     for (int i = 0; i < nlocal; i++)
-      if (state[i][FixSLM::COL_SURF] > 0.5) {
+      if (liquid_surface(i)) {
         const double Vw = vol(i) * w0;
         sd[i][SD_AW] += Vw;
         for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vw * sd[i][SD_K + k];
@@ -313,13 +318,13 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const int i = ilist[ii];
       const double Vi = vol(i);
       if (Vi == 0.0) continue;
-      const bool ri = state[i][FixSLM::COL_SURF] > 0.5;
+      const bool ri = liquid_surface(i);
       const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
       const int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        const bool rj = state[j][FixSLM::COL_SURF] > 0.5;
+        const bool rj = liquid_surface(j);
         if (!ri && !rj) continue;
         const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
         const double rsq = dx * dx + dy * dy + dz * dz;
