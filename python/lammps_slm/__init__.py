@@ -14,7 +14,8 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 REPO = Path(__file__).resolve().parents[2]
-STYLES = {"fix": ["slm", "slm/temperature", "slm/dt"], "pair": ["slm/conduction", "slm/flow"]}
+STYLES = {"fix": ["slm", "slm/temperature", "slm/dt"],
+          "pair": ["slm/conduction", "slm/flow", "slm/surface"]}
 
 
 def plugin_path():
