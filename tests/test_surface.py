@@ -38,7 +38,7 @@ STYLES = [
 
 @pytest.mark.mpi
 def test_static_drops(tmp_path):
-    """Circular (2-D, R = 15 and 25 dx) and spherical (3-D, R = 8 and 10 dx) drops at
+    """Circular (2-D, R = 15 and 25 dx) and spherical (3-D, R = 6 and 8 dx) drops at
     rest: interior pressure within 5 % of (d-1) sigma/R and the mean curvature of the
     surface particles within 5 % of (d-1)/R (issue 4)."""
     r = verify("static_drop", tmp_path)
@@ -57,6 +57,20 @@ def test_square_droplet(tmp_path):
     assert abs(m["radius_rel_error"]) <= 0.01
     assert abs(m["pressure_rel_error"]) <= 0.05
     assert m["time_to_circularity_0.99_s"] < m["t_end"]
+
+
+@pytest.mark.mpi
+def test_marangoni_layer(tmp_path):
+    """Closed liquid layer on a solid floor with T = T0 + G x held: the surface moves
+    towards the cold end (high sigma) at the analytic steady speed of the creeping
+    flow with return flow within 10 % (issue 4), evaluated at the top layer's depth;
+    the flow is smooth along the middle of the layer and has settled (KE no longer
+    rising)."""
+    m = verify("marangoni_layer", tmp_path)["metrics"]
+    assert m["top_layer_speed"] < 0
+    assert abs(m["speed_ratio"] - 1.0) <= 0.1
+    assert m["top_layer_speed_rel_std"] <= 0.1
+    assert m["ke_last_over_midrun"] <= 1.0
 
 
 @pytest.mark.mpi

@@ -4,14 +4,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, read_dump, run_deck
+from ..run import EXAMPLES, read_dump, read_thermo, run_deck
 
 NAME = "marangoni_layer"
 DESCRIPTION = "2-D layer on a solid floor, linear T: surface speed vs tau d/(4 mu) (return flow)"
 DECK = EXAMPLES / "marangoni_layer" / "in.marangoni_layer"
 D, MU, G_T, DSDT = 1e-3, 1.0, 1e4, -3e-4
-RESOLUTIONS = {"ci": {"nd": 16, "aspect": 6, "tend": 8e-3},
-               "paper": {"nd": 32, "aspect": 6, "tend": 8e-3}}
+RESOLUTIONS = {"ci": {"nd": 12, "aspect": 6, "tend": 0.03},
+               "paper": {"nd": 24, "aspect": 6, "tend": 0.03}}
 
 
 def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
@@ -33,7 +33,9 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     z = fr["y"][top] / D
     expect = tau * D / MU * (0.75 * z * z - 0.5 * z)
     ratio = float(fr["vx"][top].mean() / expect.mean())
+    ke = read_thermo(log)["c_ke"]
     metrics = {"np": np_ranks, "depth_over_dx": cfg["nd"], "wall_time_s": wall,
+               "ke_last_over_midrun": float(ke[-1] / ke[len(ke) // 2]),
                "surface_speed_analytic": float(us), "top_layer_speed": float(fr["vx"][top].mean()),
                "top_layer_speed_analytic": float(expect.mean()), "speed_ratio": ratio,
                "top_layer_speed_rel_std": float(fr["vx"][top].std() / abs(expect.mean()))}

@@ -11,9 +11,10 @@ NAME = "static_drop"
 DESCRIPTION = "circular (2-D) and spherical (3-D) drops at rest: P = (d-1) sigma/R, kappa = (d-1)/R"
 DECK = EXAMPLES / "static_drop" / "in.static_drop"
 RHO0, C, DX, SIGMA, MU = 1000.0, 10.0, 5.0e-5, 1.0, 1.0
-# drop radii in lattice spacings, per dimension; tend: about 3 viscous times R^2 rho/mu
-RESOLUTIONS = {"ci": {"2": (15, 25), "3": (8, 10), "tend": 2.5e-3},
-               "paper": {"2": (20, 40), "3": (12, 20), "tend": 4e-3}}
+# drop radii in lattice spacings and run time per dimension (several visco-capillary
+# times mu R/sigma: 0.75-1.25 ms in 2d, 0.3-0.4 ms for the ci drops in 3d)
+RESOLUTIONS = {"ci": {"2": (15, 25), "3": (6, 8), "tend2": 2.5e-3, "tend3": 1.5e-3},
+               "paper": {"2": (20, 40), "3": (12, 20), "tend2": 6e-3, "tend3": 4e-3}}
 TOL = 0.05
 
 
@@ -51,7 +52,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     for dim in (2, 3):
         for R in cfg[str(dim)]:
             tag = f"{dim}d_R{R}"
-            wall, log = run_deck(DECK, {"dim": dim, "R": R, "dx": DX, "tend": cfg["tend"],
+            wall, log = run_deck(DECK, {"dim": dim, "R": R, "dx": DX, "tend": cfg[f"tend{dim}"],
                                         "sigma": SIGMA, "mu": MU, "c": C,
                                         "out": f"drop_{tag}.dump"},
                                  np=np_ranks, cwd=outdir, log=f"log.drop_{tag}", progress=progress)
