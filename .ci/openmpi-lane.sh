@@ -13,7 +13,9 @@
 # and, on every run, from a fresh copy of the working tree:
 #   3. the plugin, configured with -DSLM_LAMMPS=package -DLAMMPS_DIR=/opt/lammps/lib/cmake/LAMMPS
 #      (tested below), and with -DSLM_LAMMPS=source -DLAMMPS_SOURCE_DIR=... (built, loaded)
-#   4. the fast test tier (python3 -m pytest -m "not slow" tests) with Open MPI's mpirun
+#   4. the fast test tier with Open MPI's mpirun, less the long single-lane verification
+#      tests (marker 'verification': MPI-independent physics, asserted in the wheel lane;
+#      the rank-invariance, restart and bad-input tests all run here)
 #   5. slm verify CASE --np 2 --json for the fast-tier cases -> $SLM_LANE_OUT/CASE_openmpi.json
 #
 # The whole script runs in a private mount namespace (unshare -m), so the bind mounts
@@ -244,7 +246,7 @@ T0=$SECONDS
 log "fast test tier in the root (Open MPI mpirun)"
 if ! in_root "${LANE_ENV[@]}" bash -euo pipefail -c "
     cd $WORK
-    python3 -m pytest -q -rs -p no:cacheprovider -m 'not slow' tests" 2>&1 | tee "$OUT/openmpi-pytest.log"
+    python3 -m pytest -q -rs -p no:cacheprovider -m 'not slow and not verification' tests" 2>&1 | tee "$OUT/openmpi-pytest.log"
 then
   die "fast test tier failed in the Open MPI lane (log: $OUT/openmpi-pytest.log)"
 fi

@@ -20,6 +20,8 @@ REPO = Path(__file__).resolve().parents[1]
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long verification runs (not in the fast tier)")
     config.addinivalue_line("markers", "mpi: starts mpirun subprocesses")
+    config.addinivalue_line("markers", "verification: a long verification case of the fast "
+                            "tier, run in the wheel lane only (.ci/openmpi-lane.sh)")
 
 
 @pytest.fixture

@@ -25,6 +25,7 @@ def verify(case, tmp_path, np_=2):
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
 def test_hydrostatic_pressure(tmp_path):
     """3-D column in a solid container, settled from uniform density: P vs depth
     matches rho g depth (relative L2 <= 2 %, issue 3), and the kinetic energy has
@@ -35,6 +36,7 @@ def test_hydrostatic_pressure(tmp_path):
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
 def test_poiseuille_profiles(tmp_path):
     """Velocity profile vs the series solution, L2 <= 2 % at t = 0.05, 0.2 s
     (spin-up) and 2 s (steady), ny = 20; the error falls with resolution."""
@@ -47,6 +49,7 @@ def test_poiseuille_profiles(tmp_path):
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
 def test_thermal_expansion(tmp_path):
     """Free liquid block heated by 100 K with beta = 1e-5 1/K: the interior's volume
     grows by beta dT within 5 % (issue 3)."""

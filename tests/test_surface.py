@@ -37,6 +37,7 @@ STYLES = [
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
 def test_static_drops(tmp_path):
     """Circular (2-D, R = 15 and 25 dx) and spherical (3-D, R = 6 and 8 dx) drops at
     rest: interior pressure within 5 % of (d-1) sigma/R and the mean curvature of the
@@ -48,10 +49,11 @@ def test_static_drops(tmp_path):
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
 def test_square_droplet(tmp_path):
     """SPEC 3.2 at 25 x 25 particles: the square relaxes to a circle (circularity
     >= 0.99) of radius a/sqrt(pi) within 1 %, interior pressure sigma/R within 5 %."""
-    m = verify("square_droplet", tmp_path, np_=2)["metrics"]
+    m = verify("square_droplet", tmp_path, np_=1)["metrics"]    # 625 particles: 1 rank
     assert m["circularity_initial"] < 0.81
     assert m["circularity_final"] >= 0.99
     assert abs(m["radius_rel_error"]) <= 0.01
@@ -60,6 +62,7 @@ def test_square_droplet(tmp_path):
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
 def test_marangoni_layer(tmp_path):
     """Closed liquid layer on a solid floor with T = T0 + G x held: the surface moves
     towards the cold end (high sigma) at the analytic steady speed of the creeping

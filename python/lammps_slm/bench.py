@@ -89,7 +89,39 @@ def table(res):
     return "\n".join(lines)
 
 
-BENCHMARKS = {"conduction": conduction, "flow": flow}
+def surface(n=24, steps=200, ranks=(1, 2), reps=3, outdir="bench_surface", progress=print):
+    """Pair time of slm/surface over that of slm/flow, same drop and neighbour list."""
+    outdir = Path(outdir)
+    rows = []
+    for np_ in ranks:
+        best = {}
+        for rep in range(reps):
+            wall, log = run_deck(BENCH / "in.bench_surface", {"n": n, "nsteps": steps}, np=np_,
+                                 cwd=outdir, log=f"log.surface.np{np_}.{rep}")
+            for style, r in _timed_runs(log).items():
+                if style not in best or r["pair"] < best[style]["pair"]:
+                    best[style] = r
+        rows.append({"np": np_, "particles": best["flow"]["atoms"], "steps": steps,
+                     "flow_pair_s": best["flow"]["pair"], "surface_pair_s": best["surface"]["pair"],
+                     "surface_over_flow": best["surface"]["pair"] / best["flow"]["pair"]})
+        if progress:
+            progress(f"  np={np_}: done")
+    return {"benchmark": "surface", "ours": "pair slm/surface", "baseline": "pair slm/flow",
+            "note": "a spherical drop of radius n/2 dx with the Marangoni term active; "
+                    "min of reps of the warm run's Pair time", "results": rows}
+
+
+def surface_table(res):
+    lines = ["benchmark surface: pair slm/surface against pair slm/flow, same particles",
+             f"{'np':>3} {'particles':>9} {'flow pair s':>12} {'surface pair s':>15} {'ratio':>7}"]
+    for r in res["results"]:
+        lines.append(f"{r['np']:>3} {r['particles']:>9} {r['flow_pair_s']:>12.3f} "
+                     f"{r['surface_pair_s']:>15.3f} {r['surface_over_flow']:>7.3f}")
+    lines.append("(ratio: cost of the surface pass relative to the flow pass)")
+    return "\n".join(lines)
+
+
+BENCHMARKS = {"conduction": conduction, "flow": flow, "surface": surface}
 
 
 def write_json(res, path):
@@ -143,4 +175,4 @@ def stefan_table(res):
 
 
 BENCHMARKS["stefan"] = stefan
-TABLES = {"conduction": table, "flow": table, "stefan": stefan_table}
+TABLES = {"conduction": table, "flow": table, "surface": surface_table, "stefan": stefan_table}
