@@ -16,12 +16,15 @@
 #include "utils.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 using namespace LAMMPS_NS;
 
+
 PairSLMFlow::PairSLMFlow(LAMMPS *lmp) :
-    PairSLM(lmp, "slm/flow"), pa(nullptr), ws(nullptr), delta(0.0), nmax(0)
+    PairSLM(lmp, "slm/flow"), rowmem(nullptr), coldmem(nullptr), row(nullptr), cold(nullptr),
+    ws(nullptr), delta(0.0), nmax(0), g{0.0, 0.0, 0.0}
 {
   comm_forward = 5;
   comm_reverse = NWS;
@@ -29,7 +32,8 @@ PairSLMFlow::PairSLMFlow(LAMMPS *lmp) :
 
 PairSLMFlow::~PairSLMFlow()
 {
-  memory->destroy(pa);
+  memory->destroy(rowmem);
+  memory->destroy(coldmem);
   memory->destroy(ws);
 }
 
@@ -101,75 +105,265 @@ void PairSLMFlow::compute(int eflag, int vflag)
   const int nall = nlocal + atom->nghost;
   if (atom->nmax > nmax) {
     nmax = atom->nmax;
-    memory->destroy(pa);
+    memory->destroy(rowmem);
+    memory->destroy(coldmem);
     memory->destroy(ws);
-    memory->create(pa, nmax, NPA, "slm/flow:pa");
+    // 8 doubles of slack to start the rows on a cache line
+    memory->create(rowmem, (bigint) nmax * NROW + 8, "slm/flow:row");
+    memory->create(coldmem, (bigint) nmax * NQ + 8, "slm/flow:cold");
     memory->create(ws, nmax, NWS, "slm/flow:ws");
+    auto align = [](double *p) {
+      return reinterpret_cast<double *>((reinterpret_cast<uintptr_t>(p) + 63) & ~uintptr_t(63));
+    };
+    row = align(rowmem);
+    cold = align(coldmem);
   }
   const int *type = atom->type;
   const double *mass = atom->mass;
+  const double *xx = atom->x[0];
   const double *ve = atom->vest[0];
   double **state = hub->state;
+
+  // hot rows; atoms without material keep an all-zero row and drop out of the sums
+  int nsolid = 0, nliquid = 0, nnone = 0;
   for (int i = 0; i < nall; i++) {
-    double *row = pa[i];
+    double *r = row + (bigint) NROW * i;
+    r[R_FX] = r[R_FY] = r[R_FZ] = r[R_CONT] = r[R_DISS] = r[R_DIFF] = 0.0;
     const int t = type[i];
-    for (int k = 0; k < NWS; k++) ws[i][k] = 0.0;
     if (!hub->has_material(t)) {
-      for (int k = 0; k < NPA; k++) row[k] = 0.0;
+      for (int k = 0; k < R_FX; k++) r[k] = 0.0;
+      nnone++;
       continue;
     }
-    const SLM::Material &m = hub->material(t);
     const double rhoe = state[i][FixSLM::COL_RHOE];    // predicted density
-    row[PA_VOL] = mass[t] / rhoe;
-    row[PA_P] = m.pressure(rhoe, state[i][FixSLM::COL_T]);
-    row[PA_MU] = m.mu;
-    row[PA_RHO] = rhoe;
-    row[PA_LIQ] = state[i][FixSLM::COL_PHASE];
-    row[PA_IMASS] = 1.0 / mass[t];
-    for (int d = 0; d < 3; d++) row[PA_VVX + d] = ve[3 * i + d];
-    row[PA_EPS] = row[PA_P] / (m.sound * m.sound);
-    row[PA_C] = m.sound;
+    for (int d = 0; d < 3; d++) {
+      r[R_X + d] = xx[3 * i + d];
+      r[R_VX + d] = ve[3 * i + d];
+    }
+    r[R_VOL] = mass[t] / rhoe;
+    r[R_P] = hub->material(t).pressure(rhoe, state[i][FixSLM::COL_T]);
+    if (state[i][FixSLM::COL_PHASE] > 0.5)
+      nliquid++;
+    else
+      nsolid++;
   }
 
-  const double *xx = atom->x[0];
-  const double *paf = pa[0];
-  const int newton_pair = force->newton_pair;
-  const SLM::CubicSpline kern = hub->kernel;    // local copy: no aliasing with outputs
+  // the liquid-only loop needs no phase tests, no wall velocities and one viscosity
+  bool onemu = true;
+  double mu = 0.0;
+  for (int t = 1, first = 1; t <= atom->ntypes; t++) {
+    if (!hub->has_material(t)) continue;
+    if (first) mu = hub->material(t).mu;
+    onemu = onemu && hub->material(t).mu == mu;
+    first = 0;
+  }
+  const int general = (nsolid > 0 || nnone > 0 || !onemu) ? 1 : 0;
+
+  // the wall pass runs (on all ranks alike) only when some rank holds both phases
+  int mixed = 0;
+  const int local_mixed = (nsolid > 0 && nliquid > 0) ? 1 : 0;
+  MPI_Allreduce(&local_mixed, &mixed, 1, MPI_INT, MPI_MAX, world);
+
+  // cold rows: the general loop and diffusion read them, the wall pass too (on a
+  // liquid-only rank it still reads the phases)
+  if (general || delta > 0.0 || mixed) {
+    for (int i = 0; i < nall; i++) {
+      double *c = cold + (bigint) NQ * i;
+      const int t = type[i];
+      if (!hub->has_material(t)) {
+        for (int k = 0; k < NQ; k++) c[k] = 0.0;
+        continue;
+      }
+      const SLM::Material &m = hub->material(t);
+      for (int d = 0; d < 3; d++) c[Q_WX + d] = ve[3 * i + d];
+      c[Q_MU] = m.mu;
+      c[Q_RHO] = state[i][FixSLM::COL_RHOE];
+      c[Q_LIQ] = state[i][FixSLM::COL_PHASE];
+      c[Q_EPS] = row[(bigint) NROW * i + R_P] / (m.sound * m.sound);
+      c[Q_C] = m.sound;
+    }
+  }
+  if (mixed || delta > 0.0) body_force(g);
+
+  if (mixed) {
+    for (int i = 0; i < nall; i++)
+      for (int k = 0; k < NWS; k++) ws[i][k] = 0.0;
+    wall_pass(nlocal, force->newton_pair);
+    if (force->newton_pair) comm->reverse_comm(this);
+    wall_state();
+    comm->forward_comm(this);
+  }
+
+  if (general) {
+    if (delta > 0.0)
+      eval<1, 1>(mu);
+    else
+      eval<1, 0>(mu);
+  } else {
+    if (delta > 0.0)
+      eval<0, 1>(mu);
+    else
+      eval<0, 0>(mu);
+  }
+
+  // the sums into the outputs: ghosts' only with newton (reverse comm brings them home),
+  // the continuity only for the liquid (solids keep rho = rho0(T))
+  const int nsum = force->newton_pair ? nall : nlocal;
+  double **f = atom->f;
+  double *drho = atom->drho;
+  double *dHdt = hub->dHdt;
+  for (int i = 0; i < nsum; i++) {
+    const int t = type[i];
+    if (!hub->has_material(t)) continue;
+    const double *r = row + (bigint) NROW * i;
+    f[i][0] += r[R_FX];
+    f[i][1] += r[R_FY];
+    f[i][2] += r[R_FZ];
+    if (state[i][FixSLM::COL_PHASE] > 0.5)
+      drho[i] += state[i][FixSLM::COL_RHOE] * r[R_CONT] + r[R_DIFF];
+    dHdt[i] += r[R_DISS] * (1.0 / mass[t]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the pair loop.  GENERAL = 0: every atom is liquid with material and all
+   share one viscosity mu, so the hot row of j (one cache line) is all a
+   pair reads.  GENERAL = 1: solids (walls), atoms without material, several
+   viscosities.  DIFF: density diffusion between liquid particles.
+   Sums go into the rows (j) and locals (i); compute() applies them.
+------------------------------------------------------------------------- */
+
+template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
+{
+  double *const rw = row;    // locals: the compiler need not reload them after stores
+  const double *const qw = cold;
+  const SLM::CubicSpline kern = hub->kernel;
   const double eta2 = 0.01 * kern.h * kern.h;
+  const double cut2 = kern.support() * kern.support();
+  const double dfac = delta * kern.h;
+  const double gx = g[0], gy = g[1], gz = g[2];
+  const double mu2 = mu + mu;
+  const double inv_h = kern.inv_h, c34 = 0.75 * kern.dnorm;
+  const int inum = list->inum;
+  const int *const ilist = list->ilist;
+  const int *const numneigh = list->numneigh;
+  int **const firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    double *const ri = rw + (bigint) NROW * i;
+    const double *const qi = qw + (bigint) NQ * i;
+    const double Vi = ri[R_VOL];
+    if (GENERAL && Vi == 0.0) continue;    // no material
+    const bool liqi = GENERAL ? qi[Q_LIQ] > 0.5 : true;
+    const double xi = ri[R_X], yi = ri[R_Y], zi = ri[R_Z];
+    const double vxi = ri[R_VX], vyi = ri[R_VY], vzi = ri[R_VZ];
+    const double Pi = ri[R_P];
+    const double wxi = GENERAL ? qi[Q_WX] : 0.0, wyi = GENERAL ? qi[Q_WY] : 0.0,
+                 wzi = GENERAL ? qi[Q_WZ] : 0.0, mui = GENERAL ? qi[Q_MU] : 0.0;
+    const double epsi = DIFF ? qi[Q_EPS] : 0.0, ci = DIFF ? qi[Q_C] : 0.0,
+                 rhoi = DIFF ? qi[Q_RHO] : 0.0;
+    const int *const jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, dissi = 0.0, ddiffi = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double *const rj = rw + (bigint) NROW * j;
+      const double *const qj = qw + (bigint) NQ * j;
+      const bool liqj = GENERAL ? qj[Q_LIQ] > 0.5 : true;
+      if (GENERAL && !liqi && !liqj) continue;    // solid-solid: nothing moves
+      const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2) continue;
+      const double Vj = rj[R_VOL];
+      if (GENERAL && Vj == 0.0) continue;
+      if (rsq == 0.0) continue;    // coincident particles: no direction
+      // every term of the pair is a = W'(r) / (r (r^2+eta^2)) times factors known
+      // before W' (grad W = a (r^2+eta^2) r_ij, F = r W'/(r^2+eta^2) = a r^2), so
+      // they are ready when the kernel, behind the sqrt, is; the one division does
+      // not wait for the sqrt either
+      const double re = rsq + eta2;
+      const double d = 1.0 / (rsq * re);
+      const double r = std::sqrt(rsq);
+      // W' of SLM::CubicSpline without its branches (they mispredict here): with
+      // s = 2-q, u = 1-q, w = |u|+u, dW/dq ~ 3 max(u,0)^2 - 0.75 s^2 = 0.75 (w-s)(w+s)
+      const double q = r * inv_h;
+      const double s = 2.0 - q, u = 1.0 - q;
+      const double w = std::fabs(u) + u;
+      const double a = (c34 * (w - s)) * ((w + s) * (r * d));
+      // continuity with the walls' true velocity (0), viscosity with the mirror
+      const double dvx = vxi - rj[R_VX], dvy = vyi - rj[R_VY], dvz = vzi - rj[R_VZ];
+      const double dwx = GENERAL ? wxi - qj[Q_WX] : dvx;
+      const double dwy = GENERAL ? wyi - qj[Q_WY] : dvy;
+      const double dwz = GENERAL ? wzi - qj[Q_WZ] : dvz;
+      const double VV = Vi * Vj;
+      const double pre = -VV * (Pi + rj[R_P]) * re;                      // pressure: a pre r_ij
+      const double vis = VV * (GENERAL ? mui + qj[Q_MU] : mu2) * rsq;    // viscous: a vis w_ij
+      const double fx = a * (pre * dx + vis * dwx), fy = a * (pre * dy + vis * dwy),
+                   fz = a * (pre * dz + vis * dwz);
+      const double vdotg = a * (re * (dvx * dx + dvy * dy + dvz * dz));    // v_ij . grad W
+      // dissipated power: the viscous force times the true relative velocity
+      // (the mirror velocity of a wall only shapes the force)
+      const double diss = a * (-0.5 * vis * (dwx * dvx + dwy * dvy + dwz * dvz));
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+      drhoi += Vj * vdotg;
+      dissi += diss;
+      rj[R_FX] -= fx;
+      rj[R_FY] -= fy;
+      rj[R_FZ] -= fz;
+      rj[R_CONT] += Vi * vdotg;
+      rj[R_DISS] += diss;
+      // density diffusion between liquid particles (delta-SPH, Molteni and
+      // Colagrossi 2009) acting on the density excess P/c^2 less its hydrostatic
+      // part, so that neither rho0(T) nor hydrostatic pressure is diffused away;
+      // ddiff = 2 delta h c X (-W'/r) r^2/(r^2+eta^2)
+      if (DIFF && liqi && liqj) {
+        const double cij = 0.5 * (ci + qj[Q_C]);
+        const double rhoij = 0.5 * (rhoi + qj[Q_RHO]);
+        const double excess =
+            qj[Q_EPS] - epsi + rhoij * (gx * dx + gy * dy + gz * dz) / (cij * cij);
+        const double ddiff = a * (-2.0 * dfac * cij * excess * rsq);
+        ddiffi += Vj * ddiff;
+        rj[R_DIFF] -= Vi * ddiff;
+      }
+    }
+    ri[R_FX] += fxi;
+    ri[R_FY] += fyi;
+    ri[R_FZ] += fzi;
+    ri[R_CONT] += drhoi;
+    ri[R_DISS] += dissi;
+    if (DIFF) ri[R_DIFF] += ddiffi;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   wall sums of solid particles over their liquid neighbours
+------------------------------------------------------------------------- */
+
+void PairSLMFlow::wall_pass(int nlocal, int newton_pair)
+{
+  const SLM::CubicSpline kern = hub->kernel;
   const double cut2 = kern.support() * kern.support();
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-
-  // --- pass 1: wall sums of solid particles over their liquid neighbours,
-  // skipped (on all ranks alike) when no rank holds both phases
-  int mixed = 0, nsolid = 0, nliquid = 0;
-  for (int i = 0; i < nall; i++) {
-    if (pa[i][PA_VOL] == 0.0) continue;
-    if (pa[i][PA_LIQ] > 0.5)
-      nliquid++;
-    else
-      nsolid++;
-  }
-  const int local_mixed = (nsolid > 0 && nliquid > 0) ? 1 : 0;
-  MPI_Allreduce(&local_mixed, &mixed, 1, MPI_INT, MPI_MAX, world);
-  double g[3];
-  body_force(g);
-  for (int ii = 0; ii < (mixed ? inum : 0); ii++) {
+  for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double *pi = paf + NPA * i;
-    if (pi[PA_VOL] == 0.0) continue;
-    const bool liqi = pi[PA_LIQ] > 0.5;
-    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    const double *ri = row + (bigint) NROW * i;
+    if (ri[R_VOL] == 0.0) continue;
+    const bool liqi = cold[(bigint) NQ * i + Q_LIQ] > 0.5;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double *pj = paf + NPA * j;
-      const bool liqj = pj[PA_LIQ] > 0.5;
-      if (liqi == liqj || pj[PA_VOL] == 0.0) continue;
-      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+      const double *rj = row + (bigint) NROW * j;
+      const bool liqj = cold[(bigint) NQ * j + Q_LIQ] > 0.5;
+      if (liqi == liqj || rj[R_VOL] == 0.0) continue;
+      const double dx = ri[R_X] - rj[R_X], dy = ri[R_Y] - rj[R_Y], dz = ri[R_Z] - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2) continue;
       const double W = kern.w(std::sqrt(rsq));
@@ -178,99 +372,15 @@ void PairSLMFlow::compute(int eflag, int vflag)
       if (w >= nlocal && !newton_pair) continue;
       const double sgn = liqi ? -1.0 : 1.0;    // r_wf = sgn * (x_i - x_j)
       const double grwf = sgn * (g[0] * dx + g[1] * dy + g[2] * dz);
-      const double *pf = paf + NPA * f;
+      const double *rf = row + (bigint) NROW * f;
       double *s = ws[w];
       s[WS_W] += W;
-      s[WS_PW] += pf[PA_P] * W;
-      s[WS_GW] += pf[PA_RHO] * grwf * W;
-      s[WS_VX] += ve[3 * f] * W;
-      s[WS_VY] += ve[3 * f + 1] * W;
-      s[WS_VZ] += ve[3 * f + 2] * W;
+      s[WS_PW] += rf[R_P] * W;
+      s[WS_GW] += cold[(bigint) NQ * f + Q_RHO] * grwf * W;
+      s[WS_VX] += rf[R_VX] * W;
+      s[WS_VY] += rf[R_VY] * W;
+      s[WS_VZ] += rf[R_VZ] * W;
     }
-  }
-  if (mixed) {
-    if (newton_pair) comm->reverse_comm(this);
-    wall_state();
-    comm->forward_comm(this);
-  }
-
-  // --- pass 2: continuity, pressure, viscosity, dissipation
-  const double dfac = delta * kern.h;
-  double **f = atom->f;
-  double *drho = atom->drho;
-  double *dHdt = hub->dHdt;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double *pi = paf + NPA * i;
-    const double Vi = pi[PA_VOL];
-    if (Vi == 0.0) continue;    // no material
-    const bool liqi = pi[PA_LIQ] > 0.5;
-    const double Pi = pi[PA_P], mui = pi[PA_MU];
-    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
-    const double vxi = ve[3 * i], vyi = ve[3 * i + 1], vzi = ve[3 * i + 2];
-    const double wxi = pi[PA_VVX], wyi = pi[PA_VVY], wzi = pi[PA_VVZ];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, dissi = 0.0, ddiffi = 0.0;
-    const double epsi = pi[PA_EPS], ci = pi[PA_C], rhoi = pi[PA_RHO];
-
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double *pj = paf + NPA * j;
-      const bool liqj = pj[PA_LIQ] > 0.5;
-      if (!liqi && !liqj) continue;    // solid-solid: nothing moves
-      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2) continue;
-      const double Vj = pj[PA_VOL];
-      if (Vj == 0.0) continue;
-      if (rsq == 0.0) continue;    // coincident particles: no direction
-      const double r = std::sqrt(rsq);
-      // one division for both 1/r and 1/(r^2 + eta^2)
-      const double dw = kern.dwdr(r);
-      const double d = 1.0 / (r * (rsq + eta2));
-      const double wr = dw * (rsq + eta2) * d;    // grad_i W = wr * r_ij
-      // continuity with the walls' true velocity (0), viscosity with the mirror
-      const double dvx = vxi - ve[3 * j], dvy = vyi - ve[3 * j + 1], dvz = vzi - ve[3 * j + 2];
-      const double dwx = wxi - pj[PA_VVX], dwy = wyi - pj[PA_VVY], dwz = wzi - pj[PA_VVZ];
-      const double vdotg = wr * (dvx * dx + dvy * dy + dvz * dz);
-      const double VV = Vi * Vj;
-      const double fp = -VV * (Pi + pj[PA_P]) * wr;
-      const double fv = VV * (mui + pj[PA_MU]) * dw * rsq * d;    // r W'/(r^2+eta^2)
-      const double fx = fp * dx + fv * dwx, fy = fp * dy + fv * dwy, fz = fp * dz + fv * dwz;
-      // dissipated power: the viscous force times the true relative velocity
-      // (the mirror velocity of a wall only shapes the force)
-      const double diss = -0.5 * fv * (dwx * dvx + dwy * dvy + dwz * dvz);
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-      // density diffusion between liquid particles (delta-SPH, Molteni and
-      // Colagrossi 2009) acting on the density excess P/c^2 less its hydrostatic
-      // part, so that neither rho0(T) nor hydrostatic pressure is diffused away
-      double ddiff = 0.0;
-      if (dfac > 0.0 && liqi && liqj) {
-        const double cij = 0.5 * (ci + pj[PA_C]);
-        const double rhoij = 0.5 * (rhoi + pj[PA_RHO]);
-        const double excess = pj[PA_EPS] - epsi +
-            rhoij * (g[0] * dx + g[1] * dy + g[2] * dz) / (cij * cij);
-        ddiff = -2.0 * dfac * cij * excess * dw * rsq * d;    // = 2 delta h c X (-W'/r) r^2/(r^2+eta^2)
-      }
-      drhoi += Vj * vdotg;
-      ddiffi += Vj * ddiff;
-      dissi += diss;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        if (liqj) drho[j] += pj[PA_RHO] * Vi * vdotg - Vi * ddiff;
-        dHdt[j] += diss * pj[PA_IMASS];
-      }
-    }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
-    if (liqi) drho[i] += pi[PA_RHO] * drhoi + ddiffi;
-    dHdt[i] += dissi * pi[PA_IMASS];
   }
 }
 
@@ -287,19 +397,20 @@ void PairSLMFlow::wall_state()
   const double *mass = atom->mass;
   double **state = hub->state;
   for (int i = 0; i < nlocal; i++) {
-    double *row = pa[i];
+    double *r = row + (bigint) NROW * i;
+    double *c = cold + (bigint) NQ * i;
     const double *s = ws[i];
-    if (row[PA_VOL] == 0.0 || row[PA_LIQ] > 0.5 || s[WS_W] <= 0.0) continue;
+    if (r[R_VOL] == 0.0 || c[Q_LIQ] > 0.5 || s[WS_W] <= 0.0) continue;
     const SLM::Material &m = hub->material(type[i]);
     const double inv = 1.0 / s[WS_W];
     const double P = (s[WS_PW] + s[WS_GW]) * inv;
     const double rho_w = m.rho_ref(state[i][FixSLM::COL_T]) + P / (m.sound * m.sound);
-    row[PA_P] = P;
-    row[PA_RHO] = rho_w;
-    row[PA_VOL] = mass[type[i]] / rho_w;
-    row[PA_VVX] = -s[WS_VX] * inv;
-    row[PA_VVY] = -s[WS_VY] * inv;
-    row[PA_VVZ] = -s[WS_VZ] * inv;
+    r[R_P] = P;
+    r[R_VOL] = mass[type[i]] / rho_w;
+    c[Q_RHO] = rho_w;
+    c[Q_WX] = -s[WS_VX] * inv;
+    c[Q_WY] = -s[WS_VY] * inv;
+    c[Q_WZ] = -s[WS_VZ] * inv;
   }
 }
 
@@ -318,17 +429,18 @@ void PairSLMFlow::unpack_reverse_comm(int n, int *list, double *buf)
     for (int k = 0; k < NWS; k++) ws[list[i]][k] += buf[m++];
 }
 
-// the wall state of solids: P, rho, volume... (volume follows from rho), viscous velocity
+// the wall state of solids: P, volume (it follows from rho), viscous velocity
 int PairSLMFlow::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
   int m = 0;
   for (int i = 0; i < n; i++) {
-    const double *row = pa[list[i]];
-    buf[m++] = row[PA_P];
-    buf[m++] = row[PA_VOL];
-    buf[m++] = row[PA_VVX];
-    buf[m++] = row[PA_VVY];
-    buf[m++] = row[PA_VVZ];
+    const double *r = row + (bigint) NROW * list[i];
+    const double *c = cold + (bigint) NQ * list[i];
+    buf[m++] = r[R_P];
+    buf[m++] = r[R_VOL];
+    buf[m++] = c[Q_WX];
+    buf[m++] = c[Q_WY];
+    buf[m++] = c[Q_WZ];
   }
   return m;
 }
@@ -337,16 +449,17 @@ void PairSLMFlow::unpack_forward_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++) {
-    double *row = pa[i];
-    row[PA_P] = buf[m++];
-    row[PA_VOL] = buf[m++];
-    row[PA_VVX] = buf[m++];
-    row[PA_VVY] = buf[m++];
-    row[PA_VVZ] = buf[m++];
+    double *r = row + (bigint) NROW * i;
+    double *c = cold + (bigint) NQ * i;
+    r[R_P] = buf[m++];
+    r[R_VOL] = buf[m++];
+    c[Q_WX] = buf[m++];
+    c[Q_WY] = buf[m++];
+    c[Q_WZ] = buf[m++];
   }
 }
 
 double PairSLMFlow::memory_usage()
 {
-  return static_cast<double>(nmax) * NPA * sizeof(double);
+  return static_cast<double>(nmax) * (NROW + NQ + NWS) * sizeof(double);
 }

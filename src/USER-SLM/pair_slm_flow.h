@@ -28,20 +28,29 @@ class PairSLMFlow : public PairSLM {
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
 
-  // per-atom data of the pair loop, owned + ghost, one row per atom;
-  // VV: velocity in the viscous term (vest for liquid, the wall's mirror for solid)
+  // per-atom rows of the pair loop, owned + ghost, 64-byte aligned so that a
+  // pair reads one cache line of j (hot) and updates the next one (the sums);
+  // V: volume m/rho_e, v: vest (0 for solids), P: pressure
+  enum { R_X = 0, R_Y, R_Z, R_VOL, R_VX, R_VY, R_VZ, R_P,
+         R_FX, R_FY, R_FZ, R_CONT, R_DISS, R_DIFF, NROW = 16 };
+  // cold rows, only for walls, mixed materials or density diffusion;
+  // W: velocity in the viscous term (vest for liquid, the wall's mirror for solid)
   // EPS: P/c^2 (density excess over rho0(T)), C: sound speed
-  enum { PA_VOL = 0, PA_P, PA_MU, PA_RHO, PA_LIQ, PA_IMASS, PA_VVX, PA_VVY, PA_VVZ, PA_EPS, PA_C,
-         NPA };
+  enum { Q_WX = 0, Q_WY, Q_WZ, Q_MU, Q_RHO, Q_LIQ, Q_EPS, Q_C, NQ = 8 };
   // wall sums: sum W, sum P W, sum rho (g.r_wf) W, sum v W (3)
   enum { WS_W = 0, WS_PW, WS_GW, WS_VX, WS_VY, WS_VZ, NWS };
 
  protected:
-  double **pa, **ws;
+  double *rowmem, *coldmem;    // allocations behind the aligned row and cold
+  double *row, *cold;
+  double **ws;
   double delta;    // density diffusion coefficient (0: off)
   int nmax;
+  double g[3];     // body force per unit mass, for walls and diffusion
   void body_force(double *g);
+  void wall_pass(int, int);
   void wall_state();
+  template <int GENERAL, int DIFF> void eval(double mu);
 };
 
 }    // namespace LAMMPS_NS
