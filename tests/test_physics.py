@@ -81,3 +81,8 @@ def test_flat_surface_colour_profile(measured, dim):
 def test_gradient_correction_solve(measured):
     # M g = b solved for a well-conditioned symmetric M, to round-off
     assert measured["moment_solve_error"] <= 1e-12
+
+
+def test_branch_free_kernel_derivative(measured):
+    # dwdr_inside (used in the slm/flow pair loop) equals dwdr on [0, 2h) to round-off
+    assert measured["kernel_dwdr_inside_error"] <= 1e-14

@@ -243,7 +243,6 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
   const double dfac = delta * kern.h;
   const double gx = g[0], gy = g[1], gz = g[2];
   const double mu2 = mu + mu;
-  const double inv_h = kern.inv_h, c34 = 0.75 * kern.dnorm;
   const int inum = list->inum;
   const int *const ilist = list->ilist;
   const int *const numneigh = list->numneigh;
@@ -286,12 +285,7 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
       const double re = rsq + eta2;
       const double d = 1.0 / (rsq * re);
       const double r = std::sqrt(rsq);
-      // W' of SLM::CubicSpline without its branches (they mispredict here): with
-      // s = 2-q, u = 1-q, w = |u|+u, dW/dq ~ 3 max(u,0)^2 - 0.75 s^2 = 0.75 (w-s)(w+s)
-      const double q = r * inv_h;
-      const double s = 2.0 - q, u = 1.0 - q;
-      const double w = std::fabs(u) + u;
-      const double a = (c34 * (w - s)) * ((w + s) * (r * d));
+      const double a = kern.dwdr_inside(r) * (r * d);
       // continuity with the walls' true velocity (0), viscosity with the mirror
       const double dvx = vxi - rj[R_VX], dvy = vyi - rj[R_VY], dvz = vzi - rj[R_VZ];
       const double dwx = GENERAL ? wxi - qj[Q_WX] : dvx;

@@ -57,6 +57,17 @@ class CubicSpline {
     return 0.0;
   }
 
+  // dW/dr for r < 2h (the caller has checked the cutoff) without branches, which
+  // mispredict in pair loops: with s = 2-q, u = 1-q, w = |u|+u,
+  // dW/dq / norm = 3 max(u,0)^2 - 0.75 s^2 = 0.75 (w-s)(w+s)
+  double dwdr_inside(double r) const
+  {
+    const double q = r * inv_h;
+    const double s = 2.0 - q, u = 1.0 - q;
+    const double w = std::fabs(u) + u;
+    return (0.75 * dnorm) * (w - s) * (w + s);
+  }
+
   // dW/dr / r, finite at r = 0: grad_i W_ij = dwdr_over_r * r_ij
   double dwdr_over_r(double r) const
   {

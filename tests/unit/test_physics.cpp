@@ -125,6 +125,17 @@ int main()
   // liquid fraction: 0 at T_S, 1 at T_L, 1/2 at the centre of the smooth law
   std::printf("fl_at_Tm_smooth %.15f\n", stefan.liquid_fraction(stefan.enthalpy(10.0)));
 
+  // the branch-free W' of the pair loops against the reference, over [0, 2h)
+  {
+    SLM::CubicSpline k(0.7, 3);
+    double err = 0.0;
+    for (int i = 0; i < 100000; i++) {
+      const double r = k.support() * i / 100000.0;
+      err = std::max(err, std::fabs(k.dwdr_inside(r) - k.dwdr(r)) / (k.dnorm));
+    }
+    std::printf("kernel_dwdr_inside_error %.6e\n", err);
+  }
+
   for (int dim = 1; dim <= 3; dim++) {
     double w0, w1;
     kernel_moments(dim, w0, w1);
