@@ -238,33 +238,22 @@ void PairSLMSurface::compute(int eflag, int vflag)
         pri = -wr * (rsq - nir * nir);
         prj = -wr * (rsq - njr * njr);
       }
-      if (ri) {
+      // one end's sums with the other end's volume V; seen from j, grad_j W_ji =
+      // -grad_i W_ij and x_i - x_j = -r_ij, so every term keeps its sign
+      auto add = [&](double *b, double V, double q, double pr) {
         if (li && lj) {
-          bi[SB_KNUM] += Vj * dn;
-          bi[SB_KDEN] += Vj * W;
-          bi[SB_QNUM] += Vj * qi;
-          bi[SB_QDEN] += Vj * pri;
+          b[SB_KNUM] += V * dn;
+          b[SB_KDEN] += V * W;
+          b[SB_QNUM] += V * q;
+          b[SB_QDEN] += V * pr;
         }
-        bi[SB_TX] += Vj * dT * dx;
-        bi[SB_TY] += Vj * dT * dy;
-        bi[SB_TZ] += Vj * dT * dz;
-        for (int k = 0; k < 6; k++) bi[SB_MXX + k] += Vj * m[k];
-      }
-      if (rj && (newton_pair || j < nlocal)) {
-        // seen from j: grad_j W_ji = -grad_i W_ij and x_i - x_j = -r_ij, so each
-        // sum keeps its sign with V_i in place of V_j
-        double *bj = sb[j];
-        if (li && lj) {
-          bj[SB_KNUM] += Vi * dn;
-          bj[SB_KDEN] += Vi * W;
-          bj[SB_QNUM] += Vi * qj;
-          bj[SB_QDEN] += Vi * prj;
-        }
-        bj[SB_TX] += Vi * dT * dx;
-        bj[SB_TY] += Vi * dT * dy;
-        bj[SB_TZ] += Vi * dT * dz;
-        for (int k = 0; k < 6; k++) bj[SB_MXX + k] += Vi * m[k];
-      }
+        b[SB_TX] += V * dT * dx;
+        b[SB_TY] += V * dT * dy;
+        b[SB_TZ] += V * dT * dz;
+        for (int k = 0; k < 6; k++) b[SB_MXX + k] += V * m[k];
+      };
+      if (ri) add(bi, Vj, qi, pri);
+      if (rj && (newton_pair || j < nlocal)) add(sb[j], Vi, qj, prj);
     }
   }
   stage = STAGE_SURFACE;
