@@ -86,3 +86,13 @@ def test_gradient_correction_solve(measured):
 def test_branch_free_kernel_derivative(measured):
     # dwdr_inside (used in the slm/flow pair loop) equals dwdr on [0, 2h) to round-off
     assert measured["kernel_dwdr_inside_error"] <= 1e-14
+
+
+def test_depth_from_colour(measured):
+    # the curvature shift places a particle by its colour: the flat-surface layers sit
+    # at (k + 1/2) dx, linear in C between them, and an exposed particle (C below the
+    # top layer's) at dx/2
+    assert abs(measured["depth_top_layer"] - 0.5) <= 1e-12
+    assert abs(measured["depth_second_layer"] - 1.5) <= 1e-12
+    assert abs(measured["depth_midway"] - 1.0) <= 1e-12
+    assert abs(measured["depth_exposed"] - 0.5) <= 1e-12

@@ -78,6 +78,24 @@ void PairSLMSurface::settings(int narg, char **arg)
 }
 
 /* ----------------------------------------------------------------------
+   per material type: the lattice spacing and the colours of a flat surface,
+   to place each surface particle below the free surface (curvature shift)
+------------------------------------------------------------------------- */
+
+void PairSLMSurface::init_style()
+{
+  PairSLM::init_style();
+  const int dim = domain->dimension;
+  ctab.assign(atom->ntypes + 1, std::vector<double>());
+  dxt.assign(atom->ntypes + 1, 0.0);
+  for (int t = 1; t <= atom->ntypes; t++) {
+    if (!hub->has_material(t)) continue;
+    dxt[t] = std::pow(atom->mass[t] / hub->material(t).rho0, 1.0 / dim);
+    ctab[t] = SLM::flat_colours(hub->kernel, dxt[t], dim);
+  }
+}
+
+/* ----------------------------------------------------------------------
    pass 1 (all pairs): C_i = sum_j V_j W_ij (with j = i), grad C_i = sum_j V_j grad_i W_ij
    -> surface flag R_i = [C_i < threshold], n_i = grad C_i/|grad C_i|
    pass 2 (pairs with a surface particle):
@@ -275,7 +293,8 @@ void PairSLMSurface::compute(int eflag, int vflag)
     // not amplified further)
     if (tangent) {
       kappa = b[SB_QDEN] > 0.0 ? -(dim - 1) * b[SB_QNUM] / b[SB_QDEN] : 0.0;
-      kappa /= std::max(0.5, 1.0 + kappa / (dim - 1) * 0.5 * std::pow(vol(i), 1.0 / dim));
+      const double depth = SLM::depth_from_colour(ctab[type[i]], dxt[type[i]], s[FixSLM::COL_C]);
+      kappa /= std::max(0.5, 1.0 + kappa / (dim - 1) * depth);
     }
     e[SD_K] = kappa;
     const SLM::Material &mat = hub->material(type[i]);

@@ -11,6 +11,8 @@
 
 #include "pair_slm.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairSLMSurface : public PairSLM {
@@ -18,6 +20,7 @@ class PairSLMSurface : public PairSLM {
   PairSLMSurface(class LAMMPS *);
   ~PairSLMSurface() override;
   void settings(int, char **) override;
+  void init_style() override;
   void compute(int, int) override;
   double memory_usage() override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
@@ -39,6 +42,8 @@ class PairSLMSurface : public PairSLM {
   int corrected;             // kernel-gradient correction of grad T on surface particles
   int tangent;               // curvature: tangential moment, moved to the surface (else Morris)
   double **ca, **sb, **sd;
+  std::vector<std::vector<double>> ctab;    // per type: flat-surface colours by layer
+  std::vector<double> dxt;                   // per type: lattice spacing (m/rho0)^(1/dim)
   int nmax, stage;
 };
 

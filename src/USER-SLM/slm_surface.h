@@ -11,6 +11,7 @@
 #include "slm_kernel.h"
 
 #include <cmath>
+#include <vector>
 
 namespace SLM {
 
@@ -40,6 +41,28 @@ inline void flat_layer(const CubicSpline &k, double dx, int dim, int layer, doub
         if (r > 0.0) gradC += vol * k.dwdr(r) * (-dn) / r;
       }
   }
+}
+
+// colours of the first layers under a flat lattice surface: C[k] at depth (k + 1/2) dx
+inline std::vector<double> flat_colours(const CubicSpline &k, double dx, int dim)
+{
+  const int n = static_cast<int>(std::ceil(k.support() / dx)) + 1;
+  std::vector<double> c(n);
+  for (int layer = 0; layer < n; layer++) {
+    double g;
+    flat_layer(k, dx, dim, layer, c[layer], g);
+  }
+  return c;
+}
+
+// depth below the free surface of a particle of colour C, by linear interpolation
+// in the flat-surface colours (dx/2 at or below the top layer's colour)
+inline double depth_from_colour(const std::vector<double> &c, double dx, double C)
+{
+  if (C <= c[0]) return 0.5 * dx;
+  for (size_t k = 1; k < c.size(); k++)
+    if (C < c[k]) return (k - 0.5 + (C - c[k - 1]) / (c[k] - c[k - 1])) * dx;
+  return (c.size() - 0.5) * dx;
 }
 
 // solve the symmetric system M g = b of the kernel-gradient correction

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 using SLM::Material;
 
@@ -173,6 +174,16 @@ int main()
     std::printf("flat_C_second_%dd %.6f\n", dim, C1);
     std::printf("flat_C_deep_%dd %.6f\n", dim, Cdeep);
     std::printf("flat_gradC_integral_%dd %.6f\n", dim, total);
+  }
+
+  // depth below a flat surface from the colour: the layer centres, and between them
+  {
+    SLM::CubicSpline k(1.5, 2);
+    const std::vector<double> c = SLM::flat_colours(k, 1.0, 2);
+    std::printf("depth_top_layer %.12f\n", SLM::depth_from_colour(c, 1.0, c[0]));
+    std::printf("depth_second_layer %.12f\n", SLM::depth_from_colour(c, 1.0, c[1]));
+    std::printf("depth_midway %.12f\n", SLM::depth_from_colour(c, 1.0, 0.5 * (c[0] + c[1])));
+    std::printf("depth_exposed %.12f\n", SLM::depth_from_colour(c, 1.0, 0.3));
   }
 
   // kernel-gradient correction: a symmetric moment matrix applied to a known gradient
