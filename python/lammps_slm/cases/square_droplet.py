@@ -12,7 +12,7 @@ DESCRIPTION = "2-D square drop relaxes to a circle: R = a/sqrt(pi), P = sigma/R,
 DECK = EXAMPLES / "square_droplet" / "in.square_droplet"
 A, RHO0, C, SIGMA, MU = 2e-4, 1000.0, 3.0, 0.0028, 0.185
 # n: particles per side (paper: 50); tend: long enough for equilibrium
-RESOLUTIONS = {"ci": {"n": 25, "tend": 0.02, "dtout": 1e-4},
+RESOLUTIONS = {"ci": {"n": 25, "tend": 0.015, "dtout": 1e-4},
                "paper": {"n": 50, "tend": 0.04, "dtout": 1e-4}}
 SNAPSHOTS = (1e-4, 4e-4)    # the paper's shapes (s)
 
