@@ -139,3 +139,36 @@ def test_surface_restart_continues_exactly(tmp_path):
     run_deck(d / "in.b", np=2, cwd=d, log="log.b")
     from test_flow_invariance import final_state
     assert_same(straight, final_state(d, by_site=False), 1e-12)
+
+
+def test_surface_columns_from_python(lmp):
+    """The surface columns reach Python through lammps_slm.state(): on a 10 x 10 square of
+    liquid (h = 1.5 dx) exactly the outer ring and the four particles diagonally inside
+    its corners (C = 0.947 < 0.95) are flagged, the interior colour is the
+    lattice sum of W (1.0034, tests/test_physics.py), and the normal at the middle of
+    each edge points straight into the square."""
+    import lammps_slm
+    for cmd in ["units si", "dimension 2", "atom_style sph", "boundary f f p",
+                "atom_modify map array", "lattice sq 1e-4 origin 0.5 0.5 0",
+                "region box block -5 15 -5 15 -0.5 0.5", "create_box 1 box",
+                "region sq block 0 10 0 10 -0.5 0.5", "create_atoms 1 region sq",
+                f"mass 1 {1000 * 1e-8}", "neighbor 1e-5 bin",
+                "fix hub all slm h 1.5e-4 temperature 300 material 1 density 1000 law constant "
+                "cp 4000 k 0.6 state liquid viscosity 0.1 sound_speed 2 beta 0 T_ref 300 "
+                "surface_tension 0.07",
+                "pair_style hybrid/overlay slm/flow slm/surface", "pair_coeff * * slm/flow",
+                "pair_coeff * * slm/surface", "run 0"]:
+        lmp.command(cmd)
+    st = lammps_slm.state(lmp)
+    i, j = np.round(st["x"][:, 0] / 1e-4 - 0.5).astype(int), np.round(st["x"][:, 1] / 1e-4 - 0.5).astype(int)
+    ring = (i == 0) | (i == 9) | (j == 0) | (j == 9)
+    inner_corners = np.isin(i, (1, 8)) & np.isin(j, (1, 8))
+    assert len(i) == 100
+    assert np.array_equal(st["surf"] > 0.5, ring | inner_corners)
+    deep = (i >= 3) & (i <= 6) & (j >= 3) & (j <= 6)
+    assert np.allclose(st["C"][deep], 1.003440, atol=1e-5)
+    for sel, expect in (((i == 0) & (j == 4), (1, 0)), ((i == 9) & (j == 4), (-1, 0)),
+                        ((j == 0) & (i == 4), (0, 1)), ((j == 9) & (i == 4), (0, -1))):
+        n = st["n"][sel][0]
+        assert abs(n[0] - expect[0]) < 0.05 and abs(n[1] - expect[1]) < 0.05
+    assert np.all(st["delta"][ring] > 0)

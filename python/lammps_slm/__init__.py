@@ -133,7 +133,11 @@ def lammps(cmdargs=None, **kwargs):
 
 
 def state(lmp, fix_id="hub"):
-    """Per-atom thermal state of the hub fix as numpy arrays (local atoms, sorted by id)."""
+    """Per-atom state of the hub fix as numpy arrays (local atoms, sorted by id).
+
+    Thermal state H, T, fl, phase; and what pair slm/surface writes at every force
+    evaluation (zeros without it): colour C, normal n (N x 3), curvature kappa,
+    surface flag surf, surface delta."""
     import numpy as np
     from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
     n = lmp.extract_global("nlocal")
@@ -141,5 +145,7 @@ def state(lmp, fix_id="hub"):
     ids = np.array(lmp.numpy.extract_atom("id")[:n], copy=True)
     x = np.array(lmp.numpy.extract_atom("x")[:n], copy=True)
     order = np.argsort(ids)
-    return {"id": ids[order], "x": x[order], "H": arr[order, 0], "T": arr[order, 1],
-            "fl": arr[order, 2], "phase": arr[order, 3]}
+    a = arr[order]
+    return {"id": ids[order], "x": x[order], "H": a[:, 0], "T": a[:, 1], "fl": a[:, 2],
+            "phase": a[:, 3], "C": a[:, 5], "n": a[:, 6:9], "kappa": a[:, 9],
+            "surf": a[:, 10], "delta": a[:, 11]}
