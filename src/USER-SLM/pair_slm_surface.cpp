@@ -24,6 +24,13 @@ using namespace LAMMPS_NS;
 namespace {
 enum { STAGE_COLOUR = 0, STAGE_SURFACE, STAGE_SPREAD };
 constexpr int NFWD = 5;    // n (3), the surface flag and |grad C|
+
+// a liquid surface particle: a reliable normal of the liquid's surface, and one that
+// takes part in the curvature and its averages (a hub state row)
+inline bool liquid_surface(const double *s)
+{
+  return s[FixSLM::COL_SURF] > 0.5 && s[FixSLM::COL_PHASE] > 0.5;
+}
 }    // namespace
 
 PairSLMSurface::PairSLMSurface(LAMMPS *lmp) :
@@ -172,7 +179,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const double Vj = vol(j);
       if (Vj == 0.0) continue;
       const double r = std::sqrt(rsq);
-      const double W = kern.w(r), wr = kern.dwdr(r) / r;
+      const double W = kern.w(r), wr = kern.dwdr_over_r(r);
       ci[CA_C] += Vj * W;
       ci[CA_GX] += Vj * wr * dx;
       ci[CA_GY] += Vj * wr * dy;
@@ -213,7 +220,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
     if (Vi == 0.0) continue;
     const double *si = state[i];
     const bool ri = si[FixSLM::COL_SURF] > 0.5;
-    const bool li = ri && si[FixSLM::COL_PHASE] > 0.5;    // a liquid surface particle
+    const bool li = liquid_surface(si);
     const double Ti = tk[FixSLM::NTK * i + FixSLM::TK_T];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
     double *bi = sb[i];
@@ -225,14 +232,14 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const double *sj = state[j];
       const bool rj = sj[FixSLM::COL_SURF] > 0.5;
       if (!ri && !rj) continue;
-      const bool lj = rj && sj[FixSLM::COL_PHASE] > 0.5;
+      const bool lj = liquid_surface(sj);
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2 || rsq == 0.0) continue;
       const double Vj = vol(j);
       if (Vj == 0.0) continue;
       const double r = std::sqrt(rsq);
-      const double W = kern.w(r), wr = kern.dwdr(r) / r;
+      const double W = kern.w(r), wr = kern.dwdr_over_r(r);
       // (n_j - n_i).grad_i W and (T_j - T_i) grad_i W serve both ends of the pair
       const double dn = wr *
           ((sj[FixSLM::COL_NX] - si[FixSLM::COL_NX]) * dx +
@@ -282,15 +289,14 @@ void PairSLMSurface::compute(int eflag, int vflag)
   for (int i = 0; i < nlocal; i++) {
     double *s = state[i];
     double *e = sd[i];
-    if (s[FixSLM::COL_SURF] < 0.5 || s[FixSLM::COL_PHASE] < 0.5) continue;
+    if (!liquid_surface(s)) continue;
     const double *b = sb[i];
     // KDEN = sum_j R_j V_j W_ij > 0: it holds the particle itself
     double kappa = -b[SB_KNUM] / b[SB_KDEN];
-    // tangent: the estimate is the curvature of the parallel surface through the particle
-    // centres, which lie half a spacing inside the free surface (each particle
-    // fills a cell of side dx = V^(1/dim)): k_surface = k / (1 + k dx/2) per
-    // principal curvature (equal ones assumed; radii below dx, unresolved, are
-    // not amplified further)
+    // tangent: the estimate is the curvature of the parallel surface through the
+    // particle centre, a depth s inside the free surface (read from the colour, see
+    // init_style): k_surface = k / (1 + k s) per principal curvature (equal ones
+    // assumed; radii below dx, unresolved, are not amplified further)
     if (tangent) {
       kappa = b[SB_QDEN] > 0.0 ? -(dim - 1) * b[SB_QNUM] / b[SB_QDEN] : 0.0;
       const double depth = SLM::depth_from_colour(ctab[type[i]], dxt[type[i]], s[FixSLM::COL_C]);
@@ -313,11 +319,8 @@ void PairSLMSurface::compute(int eflag, int vflag)
   if (balanced) {
     stage = STAGE_SPREAD;
     comm->forward_comm(this);
-    auto liquid_surface = [&](int k) {
-      return state[k][FixSLM::COL_SURF] > 0.5 && state[k][FixSLM::COL_PHASE] > 0.5;
-    };
     for (int i = 0; i < nlocal; i++)
-      if (liquid_surface(i)) {
+      if (liquid_surface(state[i])) {
         const double Vw = vol(i) * w0;
         sd[i][SD_AW] += Vw;
         for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vw * sd[i][SD_K + k];
@@ -326,13 +329,13 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const int i = ilist[ii];
       const double Vi = vol(i);
       if (Vi == 0.0) continue;
-      const bool ri = liquid_surface(i);
+      const bool ri = liquid_surface(state[i]);
       const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
       const int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        const bool rj = liquid_surface(j);
+        const bool rj = liquid_surface(state[j]);
         if (!ri && !rj) continue;
         const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
         const double rsq = dx * dx + dy * dy + dz * dz;
