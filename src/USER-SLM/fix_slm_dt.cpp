@@ -4,6 +4,8 @@
 
 #include "fix_slm_dt.h"
 
+#include "slm_args.h"
+
 #include "atom.h"
 #include "error.h"
 #include "fix_slm.h"
@@ -42,11 +44,8 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
   int iarg = 4;
   while (iarg < narg) {
     const std::string kw = arg[iarg];
-    if (iarg + 1 >= narg) error->all(FLERR, "Fix slm/dt: keyword {} needs a value", kw);
-    const char *v = arg[iarg + 1];
-    if (!utils::is_double(v))
-      error->all(FLERR, "Fix slm/dt: keyword {} expects a number, got '{}'", kw, v);
-    const double val = std::stod(v);
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
+    const double val = SLM::number(lmp, "Fix slm/dt", kw, v);
     int k = 0;
     while (k < NLIMIT && kw != limit_names[k]) k++;
     if (k < NLIMIT) {

@@ -4,6 +4,8 @@
 
 #include "pair_slm_flow.h"
 
+#include "slm_args.h"
+
 #include "atom.h"
 #include "error.h"
 #include "fix_slm.h"
@@ -63,11 +65,8 @@ void PairSLMFlow::settings(int narg, char **arg)
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "delta") == 0) {
-      if (iarg + 1 >= narg) error->all(FLERR, "Pair style slm/flow: keyword delta needs a value");
-      if (!utils::is_double(arg[iarg + 1]))
-        error->all(FLERR, "Pair style slm/flow: keyword delta expects a number, got '{}'",
-                   arg[iarg + 1]);
-      delta = std::stod(arg[iarg + 1]);
+      delta = SLM::number(lmp, "Pair style slm/flow", "delta",
+                          iarg + 1 < narg ? arg[iarg + 1] : nullptr);
       if (delta < 0.0 || delta > 1.0)
         error->all(FLERR, "Pair style slm/flow: keyword delta value {} must be in [0,1]",
                    arg[iarg + 1]);
