@@ -16,6 +16,10 @@ set(SLM_SOURCES
   src/USER-SLM/fix_slm.cpp
   src/USER-SLM/fix_slm_temperature.cpp
   src/USER-SLM/fix_slm_dt.cpp
+  src/USER-SLM/fix_slm_source.cpp
+  src/USER-SLM/fix_slm_laser.cpp
+  src/USER-SLM/fix_slm_loss.cpp
+  src/USER-SLM/compute_slm_energy.cpp
   src/USER-SLM/pair_slm.cpp
   src/USER-SLM/pair_slm_conduction.cpp
   src/USER-SLM/pair_slm_flow.cpp

@@ -255,9 +255,104 @@ CASES.update({
     "dt_no_hub": ([], ["fix dt all slm/dt 1", "run 0"], ["slm/dt", "requires fix slm"]),
 })
 
+LASER = "fix laser all slm/laser power 100 radius 1e-4 reflectance 0.7 absorption 1e5"
+PATHFILE = "print 'line 0 0 {} 0 0.5 100' file bad.path screen no"
+CASES.update({
+    # --- fix slm/laser
+    "laser_no_radius": ([HUB], ["fix laser all slm/laser power 100 reflectance 0.7 absorption 1e5"],
+                        ["Fix slm/laser", "keyword radius", "required"]),
+    "laser_no_reflectance": ([HUB], ["fix laser all slm/laser power 100 radius 1e-4 absorption 1e5"],
+                             ["Fix slm/laser", "keyword reflectance", "required"]),
+    "laser_no_absorption": ([HUB], ["fix laser all slm/laser power 100 radius 1e-4 reflectance 0.7"],
+                            ["Fix slm/laser", "keyword absorption", "required"]),
+    "laser_no_power": ([HUB], ["fix laser all slm/laser radius 1e-4 reflectance 0.7 absorption 1e5"],
+                       ["Fix slm/laser", "keyword power", "or path", "required"]),
+    "laser_radius_negative": ([HUB], [LASER.replace("radius 1e-4", "radius -1e-4")],
+                              ["Fix slm/laser", "keyword radius", "-1e-4", "> 0"]),
+    "laser_radius_not_number": ([HUB], [LASER.replace("radius 1e-4", "radius wide")],
+                                ["Fix slm/laser", "keyword radius", "'wide'"]),
+    "laser_reflectance_one": ([HUB], [LASER.replace("reflectance 0.7", "reflectance 1")],
+                              ["Fix slm/laser", "keyword reflectance", "1", "[0,1)"]),
+    "laser_absorption_zero": ([HUB], [LASER.replace("absorption 1e5", "absorption 0")],
+                              ["Fix slm/laser", "keyword absorption", "0", "> 0"]),
+    "laser_power_negative": ([HUB], [LASER.replace("power 100", "power -5")],
+                             ["Fix slm/laser", "keyword power", "-5", ">= 0"]),
+    "laser_power_not_number": ([HUB], [LASER.replace("power 100", "power strong")],
+                               ["Fix slm/laser keyword power", "'strong'"]),
+    "laser_power_variable_missing": ([HUB], [LASER.replace("power 100", "power v_nope"), "run 0"],
+                                     ["Fix slm/laser keyword power", "variable 'nope'"]),
+    "laser_power_atom_variable": ([HUB, "variable pa atom 100*x"],
+                                  [LASER.replace("power 100", "power v_pa"), "run 0"],
+                                  ["Fix slm/laser", "variable pa", "equal-style"]),
+    "laser_position_one_value": ([HUB], [LASER + " position 0"],
+                                 ["Fix slm/laser", "keyword position", "two values"]),
+    "laser_velocity_not_number": ([HUB], [LASER + " velocity fast 0"],
+                                  ["Fix slm/laser", "keyword velocity", "'fast'"]),
+    "laser_velocity_with_variables": ([HUB, "variable bx equal 1e-4*time"],
+                                      [LASER + " position v_bx 0 velocity 1 0"],
+                                      ["Fix slm/laser", "variables cannot have a velocity"]),
+    "laser_stop_before_start": ([HUB], [LASER + " start 1e-3 stop 1e-4"],
+                                ["Fix slm/laser", "keyword stop", "after start"]),
+    "laser_depth_unknown": ([HUB], [LASER + " depth top"],
+                            ["Fix slm/laser", "keyword depth", "'top'", "plane or surface"]),
+    "laser_depth_plane_no_z": ([HUB], [LASER + " depth plane"],
+                               ["Fix slm/laser", "keyword depth plane", "needs a value"]),
+    "laser_deposit_unknown": ([HUB], [LASER + " deposit smooth"],
+                              ["Fix slm/laser", "keyword deposit", "'smooth'", "point or exact"]),
+    "laser_cell_zero": ([HUB], [LASER + " cell 0"], ["Fix slm/laser", "keyword cell", "0", "> 0"]),
+    "laser_unknown_keyword": ([HUB], [LASER + " focus 1"], ["Fix slm/laser", "unknown keyword", "'focus'"]),
+    "laser_path_missing_file": ([HUB], ["fix laser all slm/laser path nofile.path radius 1e-4 "
+                                        "reflectance 0.7 absorption 1e5"],
+                                ["Fix slm/laser", "cannot open path file", "nofile.path"]),
+    "laser_path_with_power": ([HUB, PATHFILE.format(1e-4)],
+                              ["fix laser all slm/laser path bad.path power 5 radius 1e-4 "
+                               "reflectance 0.7 absorption 1e5"],
+                              ["Fix slm/laser", "keyword path", "do not combine"]),
+    "laser_path_bad_segment": ([HUB, "print 'circle 0 0 1e-4 1 100' file bad.path screen no"],
+                               ["fix laser all slm/laser path bad.path radius 1e-4 "
+                                "reflectance 0.7 absorption 1e5"],
+                               ["Fix slm/laser", "bad.path", "line 1", "unknown segment 'circle'"]),
+    "laser_path_zero_length": ([HUB, PATHFILE.format(0)],
+                               ["fix laser all slm/laser path bad.path radius 1e-4 "
+                                "reflectance 0.7 absorption 1e5"],
+                               ["Fix slm/laser", "bad.path", "line 1", "distinct end points"]),
+    "laser_path_not_number": ([HUB, "print 'dwell 0 0 1e-3 lots' file bad.path screen no"],
+                              ["fix laser all slm/laser path bad.path radius 1e-4 "
+                               "reflectance 0.7 absorption 1e5"],
+                              ["Fix slm/laser", "bad.path", "line 1", "'lots' is not a number"]),
+    "laser_no_hub": ([], [LASER, "run 0"], ["Fix slm/laser", "requires fix slm"]),
+    # --- fix slm/loss
+    "loss_no_ambient": ([HUB], ["fix loss all slm/loss convection 20"],
+                        ["Fix slm/loss", "keyword ambient", "required"]),
+    "loss_no_mechanism": ([HUB], ["fix loss all slm/loss ambient 300"],
+                          ["Fix slm/loss", "convection and radiation"]),
+    "loss_emissivity_range": ([HUB], ["fix loss all slm/loss ambient 300 radiation 1.5"],
+                              ["Fix slm/loss", "keyword radiation", "1.5", "[0,1]"]),
+    "loss_convection_negative": ([HUB], ["fix loss all slm/loss ambient 300 convection -20"],
+                                 ["Fix slm/loss", "keyword convection", "-20", ">= 0"]),
+    "loss_ambient_not_number": ([HUB], ["fix loss all slm/loss ambient room convection 20"],
+                                ["Fix slm/loss", "keyword ambient", "'room'"]),
+    "loss_no_value": ([HUB], ["fix loss all slm/loss ambient 300 convection"],
+                      ["Fix slm/loss", "keyword convection", "needs a value"]),
+    "loss_unknown_keyword": ([HUB], ["fix loss all slm/loss ambient 300 conduction 5"],
+                             ["Fix slm/loss", "unknown keyword", "'conduction'"]),
+    "loss_without_surface_pair": ([HUB] + PAIR, ["fix loss all slm/loss ambient 300 convection 20",
+                                                 "run 0"],
+                                  ["Fix slm/loss", "requires pair style slm/surface"]),
+    # --- compute slm/energy
+    "energy_extra_args": ([HUB], ["compute e all slm/energy laser"],
+                          ["Compute slm/energy", "extra argument"]),
+    "energy_other_group": ([HUB] + PAIR + ["region half block 0 3 INF INF INF INF", "group half region half",
+                                           "compute e half slm/energy", "thermo_style custom step c_e[1]"],
+                           ["run 0"], ["Compute slm/energy", "group half", "must be the group of fix slm"]),
+    "energy_no_hub": ([], ["compute e all slm/energy", "thermo_style custom step c_e[1]", "run 0"],
+                      ["Compute slm/energy", "requires fix slm"]),
+})
+
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_bad_input_is_a_clear_error(name):
+def test_bad_input_is_a_clear_error(name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)    # some cases write files (scan paths)
     setup, bad, fragments = CASES[name]
     lmp = lammps_slm.lammps()
     try:

@@ -14,8 +14,9 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 REPO = Path(__file__).resolve().parents[2]
-STYLES = {"fix": ["slm", "slm/temperature", "slm/dt"],
-          "pair": ["slm/conduction", "slm/flow", "slm/surface"]}
+STYLES = {"fix": ["slm", "slm/temperature", "slm/dt", "slm/laser", "slm/loss"],
+          "pair": ["slm/conduction", "slm/flow", "slm/surface"],
+          "compute": ["slm/energy"]}
 
 
 def plugin_path():

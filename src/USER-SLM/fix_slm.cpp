@@ -65,6 +65,7 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
   phase_threshold = 0.5;
   ghosts_stale = 1;
   nmax_tbuf = 0;
+  e_ref = e_last = NaN;
   mat.assign(atom->ntypes + 1, SLM::Material());
 
   int iarg = 3;
@@ -112,6 +113,7 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
   size_peratom_cols = NCOL;
   peratom_freq = 1;
   restart_peratom = 1;
+  restart_global = 1;
   create_attribute = 1;
   comm_forward = NTHERM;
   comm_reverse = 1;
@@ -317,6 +319,23 @@ FixSLM *FixSLM::find(LAMMPS *lmp, const char *who)
   return dynamic_cast<FixSLM *>(fixes[0]);
 }
 
+/* ----------------------------------------------------------------------
+   a satellite fix acts on atoms with a thermal state only
+------------------------------------------------------------------------- */
+
+void FixSLM::check_subgroup(Fix *f, const std::string &ctx)
+{
+  const int *mask = atom->mask;
+  int bad = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((mask[i] & f->groupbit) && !(mask[i] & groupbit)) bad = 1;
+  int anybad;
+  MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
+  if (anybad)
+    error->all(FLERR, "{} {}: group {} has atoms outside the group of fix slm {}", ctx, f->id,
+               group->names[f->igroup], id);
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixSLM::init()
@@ -436,6 +455,42 @@ void FixSLM::update_derived(int i)
   state[i][COL_T] = m.temperature(H);
   state[i][COL_FL] = m.liquid_fraction(H);
   state[i][COL_PHASE] = state[i][COL_FL] > phase_threshold ? 1.0 : 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   the energy reference: set at the first setup; a change of the enthalpy
+   between two runs is not a source and moves it (after read_restart the
+   state is the written one, so nothing moves)
+------------------------------------------------------------------------- */
+
+void FixSLM::setup(int)
+{
+  const double e = total_enthalpy();
+  if (std::isnan(e_ref))
+    e_ref = e;
+  else if (!std::isnan(e_last))
+    e_ref += e - e_last;
+  e_last = NaN;
+}
+
+void FixSLM::post_run()
+{
+  e_last = total_enthalpy();
+}
+
+void FixSLM::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    int size = sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(&e_ref, sizeof(double), 1, fp);
+  }
+}
+
+void FixSLM::restart(char *buf)
+{
+  e_ref = reinterpret_cast<double *>(buf)[0];
+  e_last = NaN;
 }
 
 /* ---------------------------------------------------------------------- */

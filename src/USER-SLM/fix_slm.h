@@ -35,6 +35,8 @@ class FixSLM : public Fix {
   int setmask() override;
   void init() override;
   void setup_pre_force(int) override;
+  void setup(int) override;
+  void post_run() override;
   void pre_force(int) override;
   void setup_pre_reverse(int, int) override;
   void pre_reverse(int, int) override;
@@ -45,6 +47,8 @@ class FixSLM : public Fix {
   double compute_scalar() override;
   double compute_vector(int) override;
   int modify_param(int, char **) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -64,11 +68,17 @@ class FixSLM : public Fix {
   // --- interface for satellite styles ---
   static FixSLM *find(class LAMMPS *, const char *who);
   static void check_types(class LAMMPS *, const std::string &ctx, const char *arg);
+  void check_subgroup(class Fix *f, const std::string &ctx);    // f's atoms all in the hub's group
   void ensure_ghosts();    // forward T (and derived chi) to ghosts if stale
   void set_temperature(int i, double T);
   void set_enthalpy(int i, double H);
   const SLM::Material &material(int itype) const { return mat[itype]; }
   bool has_material(int itype) const { return mat[itype].law != SLM::LAW_NONE; }
+  // the total enthalpy (J) of the group now, and the reference it is balanced
+  // against (compute slm/energy): the enthalpy at the first run's setup plus
+  // every change made between runs (new atoms, fix_modify temperature)
+  double total_enthalpy() { return compute_vector(0); }
+  double energy_reference() const { return e_ref; }
 
   double h;                   // smoothing length (kernel support 2h)
   SLM::CubicSpline kernel;
@@ -84,6 +94,7 @@ class FixSLM : public Fix {
   std::vector<SLM::Material> mat;    // indexed by atom type, 1..ntypes
   SLM::PerAtomValue tinit;           // initial temperature
   int ghosts_stale;
+  double e_ref, e_last;    // enthalpy reference; total at the end of the last run
   double *tbuf;
   int nmax_tbuf;
 

@@ -61,15 +61,7 @@ void FixSLMTemperature::init()
     if (fixes[i] == this) ime = i;
   }
   if (ime < ihub) error->all(FLERR, "Fix slm/temperature {} must be defined after fix slm {}", id, hub->id);
-  const int *mask = atom->mask;
-  int bad = 0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if ((mask[i] & groupbit) && !(mask[i] & hub->groupbit)) bad = 1;
-  int anybad;
-  MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
-  if (anybad)
-    error->all(FLERR, "Fix slm/temperature {}: group {} has atoms outside the group of fix slm {}",
-               id, group->names[igroup], hub->id);
+  hub->check_subgroup(this, "Fix slm/temperature");
 }
 
 /* ----------------------------------------------------------------------

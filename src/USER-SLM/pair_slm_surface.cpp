@@ -375,8 +375,9 @@ void PairSLMSurface::compute(int eflag, int vflag)
       kappa = e[SD_K];
       for (int d = 0; d < 3; d++) gs[d] = e[SD_GX + d];
     }
-    const double delta = balanced ? (e[SD_AW] > 0.0 ? 2.0 * s[FixSLM::COL_DELTA] : 0.0)
-                                  : (surf ? s[FixSLM::COL_DELTA] : 0.0);
+    // the delta of every particle, solid ones included (fix slm/loss uses it);
+    // a liquid particle without a flagged neighbour has kappa = grad_s sigma = 0
+    const double delta = balanced ? 2.0 * s[FixSLM::COL_DELTA] : (surf ? s[FixSLM::COL_DELTA] : 0.0);
     s[FixSLM::COL_KAPPA] = kappa;
     s[FixSLM::COL_DELTA] = delta;
     const SLM::Material &mat = hub->material(type[i]);

@@ -7,8 +7,11 @@
 #include "lammps.h"
 #include "slm_plugin_api.h"
 
+#include "compute_slm_energy.h"
 #include "fix_slm.h"
 #include "fix_slm_dt.h"
+#include "fix_slm_laser.h"
+#include "fix_slm_loss.h"
 #include "fix_slm_temperature.h"
 #include "pair_slm_conduction.h"
 #include "pair_slm_flow.h"
@@ -53,6 +56,24 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "slm/dt";
   plugin.info = "USER-SLM adaptive time step " SLM_VERSION;
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMDt>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "slm/laser";
+  plugin.info = "USER-SLM Gaussian Beer-Lambert laser, scan paths " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMLaser>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "slm/loss";
+  plugin.info = "USER-SLM surface convection and radiation " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMLoss>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "compute";
+  plugin.name = "slm/energy";
+  plugin.info = "USER-SLM energy balance " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<ComputeSLMEnergy>;
   (*reg)(&plugin, lmp);
 
   plugin.style = "pair";

@@ -64,6 +64,12 @@ class PerAtomValue {
     for (int i = 0; i < nlocal; i++) out[i] = v;
   }
 
+  // the value of a number or an equal-style variable (a global input)
+  double scalar(LAMMPS_NS::LAMMPS *lmp) const
+  {
+    return kind == EQUAL ? lmp->input->variable->compute_equal(ivar) : value;
+  }
+
   bool defined() const { return kind != NONE; }
 
   int kind = NONE;

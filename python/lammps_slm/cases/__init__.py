@@ -1,8 +1,10 @@
 """Verification cases: each module has NAME, DESCRIPTION, RESOLUTIONS and
 run(resolution, np_ranks, outdir, ...) returning metrics, references and verdict."""
 
-from . import (hydrostatic, marangoni_layer, oscillating_drop, poiseuille, square_droplet,
-               static_drop, stefan, thermal_expansion)
+from . import (gaussian_conduction, hydrostatic, laser_deposit, line_scan, marangoni_layer,
+               oscillating_drop, poiseuille, square_droplet, static_drop, stefan,
+               thermal_expansion)
 
 CASES = {m.NAME: m for m in (stefan, hydrostatic, poiseuille, thermal_expansion, static_drop,
-                              square_droplet, oscillating_drop, marangoni_layer)}
+                              square_droplet, oscillating_drop, marangoni_layer, laser_deposit,
+                              gaussian_conduction, line_scan)}
