@@ -76,6 +76,15 @@ def flow(n=30, steps=200, ranks=(1, 2), reps=3, outdir="bench_flow", progress=pr
                         "wall pass, enthalpy)", n, steps, ranks, reps, outdir, progress)
 
 
+def full(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_full", progress=print):
+    return side_by_side("in.bench_full", "full",
+                        "pair hybrid/overlay sph/taitwater/morris sph/heatconduction + fix sph "
+                        "(built-in SPH package)",
+                        "pair hybrid/overlay slm/flow slm/conduction slm/surface + fix slm + "
+                        "fix slm/laser + fix slm/loss (the complete model)",
+                        n, steps, ranks, reps, outdir, progress)
+
+
 def table(res):
     lines = [f"benchmark {res['benchmark']}: {res['ours']}  vs  {res['baseline']}",
              f"{'np':>3} {'particles':>9} {'built-in Mps/s':>15} {'USER-SLM Mps/s':>15} "
@@ -121,7 +130,7 @@ def surface_table(res):
     return "\n".join(lines)
 
 
-BENCHMARKS = {"conduction": conduction, "flow": flow, "surface": surface}
+BENCHMARKS = {"conduction": conduction, "flow": flow, "surface": surface, "full": full}
 
 
 def write_json(res, path):
@@ -175,4 +184,4 @@ def stefan_table(res):
 
 
 BENCHMARKS["stefan"] = stefan
-TABLES = {"conduction": table, "flow": table, "surface": surface_table, "stefan": stefan_table}
+TABLES = {"conduction": table, "flow": table, "full": table, "surface": surface_table, "stefan": stefan_table}

@@ -81,14 +81,20 @@ def cmd_bench(a):
 
 
 def cmd_demo(a):
-    """The main job of 'make demo': the Stefan case at CI resolution on 2 ranks."""
-    from .cases import stefan
+    """The main job of 'make demo': laser spot melting of 304 steel (SPEC 3.3) at the
+    coarse resolution (dx = 25 um) on 2 ranks, with the melt-pool table."""
+    from .cases import spot_melting
     out = Path(a.out)
-    print("USER-SLM demo: two-phase Stefan problem (SPEC 3.1), CI resolution, 2 MPI ranks")
-    res = stefan.run(resolution="ci", np_ranks=a.np, outdir=out, progress=_progress_printer())
+    print("USER-SLM demo: laser spot melting of 304 stainless steel (SPEC 3.3), 1967 W for "
+          "3 ms, dx = 25 um (36 864 particles), 2 MPI ranks")
+    res = spot_melting.run(resolution="ci", np_ranks=a.np, outdir=out,
+                           progress=_progress_printer())
     print(summary(res))
-    (out / "stefan.json").write_text(json.dumps(res, indent=2) + "\n")
-    print(f"plot: {res['files']['plot']}")
+    print("\nmelt pool at the end of the pulse against the experiment and the SPH results "
+          "of SPEC 3.3:")
+    print(res["table"])
+    (out / "spot_melting.json").write_text(json.dumps(res, indent=2) + "\n")
+    print(f"cross-section: {res['files']['cross_section']}")
     return 0 if res["passed"] else 1
 
 
@@ -122,7 +128,7 @@ def main(argv=None):
     v.set_defaults(func=cmd_verify)
 
     b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")
-    b.add_argument("name", help="conduction | flow | stefan")
+    b.add_argument("name", help="conduction | flow | surface | full | stefan")
     b.add_argument("--np", default="1,2",
                    help="comma-separated rank counts (default 1,2; stefan uses the first)")
     b.add_argument("--n", type=int, default=40, help="lattice points per side (default 40)")

@@ -9,6 +9,7 @@
 #ifndef LMP_FIX_SLM_H
 #define LMP_FIX_SLM_H
 
+#include "atom.h"
 #include "fix.h"
 #include "slm_kernel.h"
 #include "slm_material.h"
@@ -77,6 +78,9 @@ class FixSLM : public Fix {
   // the total enthalpy (J) of the group now, and the reference it is balanced
   // against (compute slm/energy): the enthalpy at the first run's setup plus
   // every change made between runs (new atoms, fix_modify temperature)
+  // the volume m/rho_e of owned atom i at this force evaluation (rho_e: the
+  // density the forces use, the same after a restart as in the step)
+  double volume(int i) const { return atom->mass[atom->type[i]] / state[i][COL_RHOE]; }
   double total_enthalpy() { return compute_vector(0); }
   double energy_reference() const { return e_ref; }
 

@@ -255,8 +255,6 @@ void FixSLMLaser::compute_power()
 
   // depths; with exact weights, relative to the shallowest atom so that the
   // exponentials cannot all underflow
-  const double *rho = atom->rho;
-  const double *mass = atom->mass;
   double dmin = std::numeric_limits<double>::infinity();
   for (int i = 0; i < nlocal; i++) {
     qe[i][0] = 0.0;
@@ -275,7 +273,7 @@ void FixSLMLaser::compute_power()
     const double d = -1.0 - qe[i][0];
     const double dxb = x[i][0] - bx, dyb = x[i][1] - by;
     const double r2 = dxb * dxb + dyb * dyb;
-    const double vol = mass[type[i]] / rho[i];
+    const double vol = hub->volume(i);
     if (exact) {
       const double w = beam.gauss(r2) * std::exp(-beam.alpha * (d - dmin)) * vol;
       qe[i][0] = w;

@@ -77,8 +77,6 @@ void FixSLMLoss::compute_power()
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   const int *type = atom->type;
-  const double *mass = atom->mass;
-  const double *rho = atom->rho;
   const double ta4 = tamb * tamb * tamb * tamb;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit) || !hub->has_material(type[i])) continue;
@@ -86,7 +84,7 @@ void FixSLMLoss::compute_power()
     if (delta == 0.0) continue;
     const double T = hub->state[i][FixSLM::COL_T];
     const double flux = hconv * (T - tamb) + emiss * SIGMA_SB * (T * T * T * T - ta4);
-    qe[i][0] = -flux * mass[type[i]] / rho[i] * delta;
+    qe[i][0] = -flux * hub->volume(i) * delta;
   }
 }
 

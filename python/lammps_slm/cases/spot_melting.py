@@ -1,0 +1,77 @@
+"""Laser spot melting of 304 stainless steel (SPEC 3.3) against the experiment of
+He, Fuerschbach & DebRoy (2003) and three SPH results."""
+
+from pathlib import Path
+
+import numpy as np
+
+from ..run import EXAMPLES, read_thermo, run_deck
+
+NAME = "spot_melting"
+DESCRIPTION = "melt-pool radius and depth of a 3 ms, 1967 W spot on 304 steel vs experiment"
+DECK = EXAMPLES / "spot_melting" / "in.spot_melting"
+RESOLUTIONS = {"ci": {"dx": 25e-6}, "paper": {"dx": 12.5e-6}}
+# SPEC 3.3: melt-zone radius and depth (mm)
+REFERENCE = {"experiment, He et al. 2003": (0.48, 0.26),
+             "Russell et al. 2018 (SPH)": (0.46, 0.25),
+             "Afrasiabi et al. 2021 (SPH)": (0.43, 0.27),
+             "Bykov et al. 2022 (SPH, the paper)": (0.44, 0.27)}
+EXP_RADIUS, EXP_DEPTH, PAPER_TMAX = 0.48e-3, 0.26e-3, 3128.0
+HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
+                "laser_energy", "loss_energy", "kinetic", "residual", "radius", "depth",
+                "peak_radius", "peak_depth", "volume"]
+
+
+def table(m):
+    rows = [f"{'source':38s} {'radius mm':>10} {'dev':>7} {'depth mm':>9} {'dev':>7}"]
+    for name, (r, d) in REFERENCE.items():
+        rows.append(f"{name:38s} {r:10.3f} {r / 0.48 - 1:+7.1%} {d:9.3f} {d / 0.26 - 1:+7.1%}")
+    rows.append(f"{'USER-SLM, dx = %g um' % (m['dx'] * 1e6):38s} {m['radius_mm']:10.3f} "
+                f"{m['radius_deviation']:+7.1%} {m['depth_mm']:9.3f} {m['depth_deviation']:+7.1%}")
+    return "\n".join(rows)
+
+
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **deck_vars):
+    cfg = dict(RESOLUTIONS[resolution], **deck_vars)
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    wall, log = run_deck(DECK, dict(cfg, out="spot.dump"), np=np_ranks, cwd=outdir,
+                         log="log.spot", progress=progress)
+    h = np.loadtxt(outdir / "spot.dump.hist")
+    hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
+    th = read_thermo(log)
+    end = -1
+    m = {"np": np_ranks, "dx": cfg["dx"], "particles": int(th["Atoms"][-1]) if "Atoms" in th else None,
+         "wall_time_s": wall, "steps": int(th["Step"][-1]), "t_end_s": float(hist["time"][end]),
+         "radius_mm": float(hist["radius"][end] * 1e3), "depth_mm": float(hist["depth"][end] * 1e3),
+         "peak_radius_mm": float(hist["peak_radius"][end] * 1e3),
+         "peak_depth_mm": float(hist["peak_depth"][end] * 1e3),
+         "pool_volume_mm3": float(hist["volume"][end] * 1e9),
+         "Tmax_end_K": float(hist["Tmax"][end]), "Tmax_peak_K": float(hist["Tmax"].max()),
+         "laser_energy_J": float(hist["laser_energy"][end]),
+         "loss_energy_J": float(hist["loss_energy"][end]),
+         "kinetic_energy_end_J": float(hist["kinetic"][end]),
+         "energy_residual_rel": float(abs(hist["residual"][end]) / hist["laser_energy"][end])}
+    if m["particles"] is None:
+        m.pop("particles")
+    m["radius_deviation"] = m["radius_mm"] / 0.48 - 1
+    m["depth_deviation"] = m["depth_mm"] / 0.26 - 1
+    m["Tmax_deviation_vs_paper"] = m["Tmax_peak_K"] / PAPER_TMAX - 1
+    crit = {"energy_residual_rel": {"value": m["energy_residual_rel"], "max": 5e-3,
+                                    "passed": m["energy_residual_rel"] <= 5e-3},
+            "melt_pool_exists": {"value": m["depth_mm"], "min": 1e-9,
+                                 "passed": m["depth_mm"] > 0.0}}
+    if resolution == "paper":
+        for k in ("radius_deviation", "depth_deviation"):
+            crit[k] = {"value": abs(m[k]), "max": 0.05, "passed": abs(m[k]) <= 0.05}
+    files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
+    if plot:
+        from ..meltpool import cross_section_png
+        files["cross_section"] = str(cross_section_png(outdir / "spot.dump.end",
+                                                       outdir / "spot_cross_section.png",
+                                                       plane="y", value=0.6e-3))
+    res = {"case": NAME, "resolution": resolution, "metrics": m,
+           "reference": {k: {"radius_mm": r, "depth_mm": d} for k, (r, d) in REFERENCE.items()},
+           "criteria": crit, "passed": all(c["passed"] for c in crit.values()), "files": files}
+    res["table"] = table(m)
+    return res

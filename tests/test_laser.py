@@ -1,0 +1,143 @@
+"""Laser, losses, energy balance (issue 5): verification cases at CI resolution,
+1 vs 2 ranks, newton on/off, restart."""
+
+import numpy as np
+import pytest
+
+from conftest import write_deck
+from lammps_slm.analytic import gaussian_beer_lambert_rise, gaussian_surface_centre_rise
+from lammps_slm.run import read_dump, run_deck
+from test_flow import verify
+from test_flow_invariance import assert_same, run_case
+
+
+def test_analytic_limits():
+    """The Beer-Lambert solution tends to the Gaussian surface-flux solution at the
+    spot centre for alpha -> inf (closed form, Carslaw & Jaeger), to 1e-4."""
+    t = np.array([1e-4, 1e-3, 3e-3])
+    a = gaussian_beer_lambert_rise(t, 0.0, 0.0, 54.0, 0.428e-3, 1e9, 19.3, 7200, 711.6)
+    b = gaussian_surface_centre_rise(t, 54.0, 0.428e-3, 19.3, 7200, 711.6)
+    assert np.max(np.abs(a / b - 1)) < 1e-4
+
+
+@pytest.mark.mpi
+def test_laser_deposit(tmp_path):
+    """Energy-exact deposit = (1 - K) P (times the footprint fraction, erf(3 sqrt 2)^2)
+    within 0.1 % on flat, tilted and rough surfaces, half of it with the beam on an
+    edge; the lateral share within r_L is 1 - e^-2 within 1 %; the point sampling
+    gives alpha dx/(1 - exp(-alpha dx)) = 1.582 on a flat lattice (alpha dx = 1)."""
+    r = verify("laser_deposit", tmp_path, np_=1)
+    for name, c in r["criteria"].items():
+        assert c["passed"], name
+    m = r["metrics"]
+    assert m["power_ratio_flat_point_surface"] == pytest.approx(1 / (1 - np.exp(-1.0)), rel=1e-3)
+
+
+@pytest.mark.mpi
+def test_line_scan(tmp_path):
+    """A beam crossing a plate at constant speed: energy per unit length (1 - K) P/v
+    within 0.5 %; velocity, variable and scan-path beams give identical dumps."""
+    r = verify("line_scan", tmp_path, np_=1)
+    assert r["criteria"]["max_rel_error_per_length"]["value"] <= 5e-3
+    assert r["criteria"]["path_variable_identical"]["passed"]
+
+
+@pytest.mark.mpi
+def test_gaussian_conduction(tmp_path):
+    """Stationary Gaussian source on a solid block (conduction only) against the
+    analytic semi-infinite solution: below the top layer within 2 % (the top layer's
+    own error is reported in the closing figures, see doc/verification.md); the
+    energy balance closes to 1e-9."""
+    r = verify("gaussian_conduction", tmp_path, np_=1)
+    m = r["metrics"]
+    assert m["max_rel_error_layers_2_to_8_end"] <= 0.02
+    assert m["energy_balance_rel"] <= 1e-9
+
+
+# --- a small laser-melting deck for invariance and restart: a steel slab whose
+# top melts under a moving beam, with flow, surface tension and losses
+STEEL = ("density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 "
+         "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1 "
+         "viscosity 6e-3 sound_speed 10 beta 1.06e-5 T_ref 300 "
+         "surface_tension 1.4 dsigma_dT -4.3e-4 T_sigma 1727")
+
+
+def geometry(newton="on"):
+    return [f"newton {newton}", "units si", "atom_style sph", "boundary f f fm",
+            "atom_modify map array", "lattice sc 2e-5 origin 0.5 0.5 0.5",
+            "region box block 0 16 0 10 0 6", "create_box 1 box",
+            "create_atoms 1 box", f"mass 1 {7200 * 8e-15}", "neighbor 2e-6 bin"]
+
+
+STYLES = [
+    f"fix hub all slm h 3e-5 temperature 1650 material 1 {STEEL}",
+    "pair_style hybrid/overlay slm/flow delta 0.1 slm/conduction slm/surface",
+    "pair_coeff * * slm/flow", "pair_coeff * * slm/conduction", "pair_coeff * * slm/surface",
+    "fix laser all slm/laser power 60 radius 6e-5 reflectance 0.7 absorption 1e5 "
+    "position 0.8e-4 1e-4 velocity 0.5 0",
+    "fix loss all slm/loss ambient 300 convection 20 radiation 0.4",
+    "fix g all gravity 9.81 vector 0 0 -1",
+    "fix dt all slm/dt 1",
+    "compute energy all slm/energy",
+    "thermo_style custom step time dt f_laser[1] f_laser[3] f_loss c_energy[6] f_hub[2]",
+    "thermo 50",
+]
+
+
+@pytest.mark.mpi
+def test_laser_ranks_and_newton(tmp_path):
+    """Same positions, velocities and temperatures on 1 and 2 ranks, newton on/off,
+    after 200 steps of laser melting with flow, surface tension and losses (1e-10)."""
+    ref = run_case(tmp_path, "np1_on", geometry("on") + STYLES + ["run 200"], 1)
+    assert np.max(np.abs(ref["vx"])) > 1e-4    # the pool moves
+    assert ref["f_hub[2]"].max() > 1727        # and is molten
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = run_case(tmp_path, f"np{np_}_{newton}", geometry(newton) + STYLES + ["run 200"], np_)
+        assert_same(ref, got, 1e-10)
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("np_", [1, 2])
+def test_laser_restart_continues_exactly(tmp_path, np_):
+    """run 200 = run 100, write_restart, read_restart, run 100: same state (1e-12),
+    same laser and loss energies and energy balance (the sources' totals, the
+    per-atom energies and the hub's energy reference are in the restart file)."""
+    out = ["write_dump all custom final.dump id x y z vx vy vz f_hub[2] f_laser[2] f_loss[2] "
+           "modify sort id format float %.17g",
+           'print "ENERGY $(f_laser[2]:%.17g) $(f_loss[2]:%.17g) $(c_energy[1]:%.17g) '
+           '$(c_energy[6]:%.17g)"']
+    d1 = tmp_path / "straight"
+    d1.mkdir()
+    write_deck(d1 / "in.t", geometry() + STYLES + ["run 200"] + out)
+    run_deck(d1 / "in.t", np=np_, cwd=d1)
+    d2 = tmp_path / "two"
+    d2.mkdir()
+    write_deck(d2 / "in.a", geometry() + STYLES + ["run 100", "write_restart half.rst"])
+    run_deck(d2 / "in.a", np=np_, cwd=d2, log="log.a")
+    write_deck(d2 / "in.b", ["read_restart half.rst", "neighbor 2e-6 bin"] + STYLES +
+               ["run 100"] + out)
+    run_deck(d2 / "in.b", np=np_, cwd=d2, log="log.b")
+
+    def state(d, log):
+        fr = read_dump(d / "final.dump")[-1][1]
+        line = [ln for ln in (d / log).read_text().splitlines() if ln.startswith("ENERGY")][-1]
+        return fr, np.array([float(v) for v in line.split()[1:]])
+
+    a, ea = state(d1, "log.lammps")
+    b, eb = state(d2, "log.b")
+    for k in ("x", "y", "z", "vx", "vy", "vz", "f_hub[2]", "f_laser[2]", "f_loss[2]"):
+        scale = np.max(np.abs(a[k])) or 1.0
+        assert np.max(np.abs(a[k] - b[k])) <= 1e-12 * scale, k
+    assert np.allclose(ea[:3], eb[:3], rtol=1e-12, atol=0)
+    assert abs(ea[3] - eb[3]) <= 1e-12 * ea[0]
+
+
+@pytest.mark.mpi
+@pytest.mark.verification
+def test_spot_melting_ci(tmp_path):
+    """SPEC 3.3 at dx = 25 um on 2 ranks: the energy balance closes to 0.5 % of the
+    deposited energy, a melt pool forms and no particle is lost (thermo_modify lost
+    error in the deck); radius and depth are reported in doc/verification.md."""
+    r = verify("spot_melting", tmp_path)
+    assert r["criteria"]["energy_residual_rel"]["value"] <= 5e-3
+    assert r["metrics"]["depth_mm"] > 0.0 and r["metrics"]["radius_mm"] > 0.0
