@@ -219,7 +219,8 @@ void PairSLMSurface::compute(int eflag, int vflag)
     const double Vi = vol(i);
     if (Vi == 0.0) continue;
     const double *si = state[i];
-    const bool ri = si[FixSLM::COL_SURF] > 0.5;
+    // only liquid surface particles use these sums (solid surface particles need
+    // no curvature or grad T: no force acts on them)
     const bool li = liquid_surface(si);
     const double Ti = tk[FixSLM::NTK * i + FixSLM::TK_T];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
@@ -230,9 +231,8 @@ void PairSLMSurface::compute(int eflag, int vflag)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double *sj = state[j];
-      const bool rj = sj[FixSLM::COL_SURF] > 0.5;
-      if (!ri && !rj) continue;
       const bool lj = liquid_surface(sj);
+      if (!li && !lj) continue;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2 || rsq == 0.0) continue;
@@ -277,8 +277,8 @@ void PairSLMSurface::compute(int eflag, int vflag)
         b[SB_TZ] += V * dT * dz;
         for (int k = 0; k < 6; k++) b[SB_MXX + k] += V * m[k];
       };
-      if (ri) add(bi, Vj, qi, pri);
-      if (rj && (newton_pair || j < nlocal)) add(sb[j], Vi, qj, prj);
+      if (li) add(bi, Vj, qi, pri);
+      if (lj && (newton_pair || j < nlocal)) add(sb[j], Vi, qj, prj);
     }
   }
   stage = STAGE_SURFACE;
