@@ -14,6 +14,7 @@ include(SLMFindLAMMPS)
 set(SLM_SOURCES
   src/USER-SLM/slm_plugin.cpp
   src/USER-SLM/fix_slm.cpp
+  src/USER-SLM/compute_slm_meltpool.cpp
   src/USER-SLM/fix_slm_temperature.cpp
   src/USER-SLM/fix_slm_dt.cpp
   src/USER-SLM/pair_slm.cpp

@@ -15,7 +15,8 @@ __version__ = "0.1.0"
 
 REPO = Path(__file__).resolve().parents[2]
 STYLES = {"fix": ["slm", "slm/temperature", "slm/dt"],
-          "pair": ["slm/conduction", "slm/flow", "slm/surface"]}
+          "pair": ["slm/conduction", "slm/flow", "slm/surface"],
+          "compute": ["slm/meltpool"]}
 
 
 def plugin_path():

@@ -7,6 +7,7 @@
 #include "lammps.h"
 #include "slm_plugin_api.h"
 
+#include "compute_slm_meltpool.h"
 #include "fix_slm.h"
 #include "fix_slm_dt.h"
 #include "fix_slm_temperature.h"
@@ -21,7 +22,7 @@ template <class T> void *pair_creator(LAMMPS *lmp)
 {
   return new T(lmp);
 }
-template <class T> void *fix_creator(LAMMPS *lmp, int argc, char **argv)
+template <class T> void *style_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new T(lmp, argc, argv);
 }
@@ -40,19 +41,19 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.style = "fix";
   plugin.name = "slm";
   plugin.info = "USER-SLM hub: materials, enthalpy, phase " SLM_VERSION;
-  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLM>;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<FixSLM>;
   (*reg)(&plugin, lmp);
 
   plugin.style = "fix";
   plugin.name = "slm/temperature";
   plugin.info = "USER-SLM Dirichlet temperature " SLM_VERSION;
-  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMTemperature>;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<FixSLMTemperature>;
   (*reg)(&plugin, lmp);
 
   plugin.style = "fix";
   plugin.name = "slm/dt";
   plugin.info = "USER-SLM adaptive time step " SLM_VERSION;
-  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixSLMDt>;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<FixSLMDt>;
   (*reg)(&plugin, lmp);
 
   plugin.style = "pair";
@@ -71,5 +72,18 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "slm/surface";
   plugin.info = "USER-SLM surface: colour, normal, curvature, CSF + Marangoni " SLM_VERSION;
   plugin.creator.v1 = (lammpsplugin_factory1 *) &pair_creator<PairSLMSurface>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "compute";
+  plugin.name = "slm/meltpool";
+  plugin.info = "USER-SLM melt-pool metrics and their peaks " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<ComputeSLMMeltpool>;
+  (*reg)(&plugin, lmp);
+
+  // internal to compute slm/meltpool: its peaks, kept in restart files
+  plugin.style = "fix";
+  plugin.name = "SLM/MELTPOOL/PEAKS";
+  plugin.info = "USER-SLM internal: peaks of compute slm/meltpool " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<FixSLMMeltpoolPeaks>;
   (*reg)(&plugin, lmp);
 }
