@@ -256,6 +256,36 @@ CASES.update({
 })
 
 
+MP = "compute mp all slm/meltpool"
+CASES.update({
+    # --- compute slm/meltpool
+    "mp_unknown_keyword": ([HUB], [MP + " colour 3"], ["slm/meltpool", "unknown keyword", "'colour'"]),
+    "mp_criterion_unknown": ([HUB], [MP + " criterion solidus"],
+                             ["slm/meltpool", "criterion", "'solidus'", "liquid or isotherm"]),
+    "mp_criterion_no_value": ([HUB], [MP + " criterion"],
+                              ["slm/meltpool", "criterion", "needs a value"]),
+    "mp_top_not_number": ([HUB], [MP + " top surface"],
+                          ["slm/meltpool", "keyword top", "auto or a number", "'surface'"]),
+    "mp_top_no_value": ([HUB], [MP + " top"], ["slm/meltpool", "keyword top", "needs a value"]),
+    "mp_top_inf": ([HUB], [MP + " top inf"], ["slm/meltpool", "keyword top", "'inf'"]),
+    "mp_axis_one_value": ([HUB], [MP + " axis 3e-4"], ["slm/meltpool", "axis Y", "needs a value"]),
+    "mp_axis_not_number": ([HUB], [MP + " axis centre 3e-4"],
+                           ["slm/meltpool", "axis X", "'centre'"]),
+    "mp_axis_Y_not_number": ([HUB], [MP + " axis 3e-4 top"],
+                             ["slm/meltpool", "axis Y", "'top'"]),
+    "mp_no_hub": ([], [MP, "run 0"], ["slm/meltpool", "requires fix slm"]),
+    "mp_isotherm_no_pair": ([HUB], [MP + " criterion isotherm", "run 0"],
+                            ["slm/meltpool", "criterion isotherm", "pair style", "2h = 0.0003"]),
+    "mp_no_melting_material": (["fix hub all slm h 1.5e-4 temperature 300 material 1 density 1 "
+                                "law constant cp 1 k 1 state solid"], [MP, "run 0"],
+                               ["slm/meltpool", "no material", "melts"]),
+    "mp_group_outside_hub": (["create_atoms 2 single 0.5e-4 0.5e-4 3.05e-4", "group two type 2",
+                              "fix hub two slm h 1.5e-4 temperature 1500 "
+                              + MAT.replace("material 1", "material 2")],
+                             [MP, "run 0"], ["slm/meltpool mp", "group all", "outside"]),
+})
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_bad_input_is_a_clear_error(name):
     setup, bad, fragments = CASES[name]

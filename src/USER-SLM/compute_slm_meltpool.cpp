@@ -34,7 +34,7 @@ constexpr int SETTINGS_VERSION = 1;
 const char *CTX = "Compute slm/meltpool";
 
 // per-rank maxima reduced in one MPI_MAX (minima enter negated; the count is summed)
-enum { M_TMAX = 0, M_XHI, M_NXLO, M_YHI, M_NYLO, M_NZLO, M_TOP, M_R, M_COUNT, M_VMAX, M_MMAX, NM };
+enum { M_XHI = 0, M_NXLO, M_YHI, M_NYLO, M_NZLO, M_R, M_COUNT, M_VMAX, M_MMAX, NM };
 
 /* ----------------------------------------------------------------------
    sum of the positive values v_i, independent of their order and so of the
@@ -190,7 +190,9 @@ void ComputeSLMMeltpool::init_list(int, NeighList *ptr)
              particle and each neighbour outside (within 2h), plus the pool
              particles themselves (where no neighbour is outside, e.g. at a
              free surface)
-   Depth is measured down from the top plane along z (y in 2-D).
+   Depth is measured down from the top plane along z (y in 2-D).  Every
+   reduction is a max, min or integer sum, so the result does not depend on
+   the number of ranks.
 ------------------------------------------------------------------------- */
 
 void ComputeSLMMeltpool::compute_vector()
@@ -225,15 +227,44 @@ void ComputeSLMMeltpool::compute_vector()
     return dim == 3 ? std::cbrt(v) : std::sqrt(v);
   };
 
-  double lmax[NM], gmax[NM];
-  for (double &m : lmax) m = -BIG;
-  lmax[M_COUNT] = 0.0;
+  // pass 1: the hottest particle (the lowest atom ID among equal maxima) and the top
   double tmax_local = -BIG;
   tagint tag_local = MAXTAGINT;
   int itmax = -1;
+  double l2[2] = {-BIG, -BIG}, g2[2];
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double T = st[i][FixSLM::COL_T];
+    if (T > tmax_local || (T == tmax_local && tag[i] < tag_local)) {
+      tmax_local = T;
+      tag_local = tag[i];
+      itmax = i;
+    }
+    l2[1] = std::max(l2[1], x[i][vz] + 0.5 * spacing(i));
+  }
+  l2[0] = tmax_local;
+  MPI_Allreduce(l2, g2, 2, MPI_DOUBLE, MPI_MAX, world);
+  const double tmax = g2[0];
+  const tagint mytag = (itmax >= 0 && tmax_local == tmax) ? tag_local : MAXTAGINT;
+  tagint wintag;
+  MPI_Allreduce(&mytag, &wintag, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  double pos[3] = {0.0, 0.0, 0.0}, gpos[3];
+  if (itmax >= 0 && mytag == wintag)
+    for (int d = 0; d < 3; d++) pos[d] = x[itmax][d];
+  MPI_Allreduce(pos, gpos, 3, MPI_DOUBLE, MPI_SUM, world);
 
-  // a boundary point p, extended by ext on every side
-  auto add_point = [&](const double *p, double ext) {
+  // pass 2: the boundary of the pool.  Along periodic directions each point is
+  // taken as the image nearest to the hottest particle, so that a pool cut by a
+  // periodic face is measured whole
+  double lmax[NM], gmax[NM];
+  for (double &m : lmax) m = -BIG;
+  lmax[M_COUNT] = 0.0;
+  const int *periodic = domain->periodicity;
+  const double *prd = domain->prd;
+  auto add_point = [&](const double *p0, double ext) {
+    double p[3] = {p0[0], p0[1], p0[2]};
+    for (int d = 0; d < dim; d++)
+      if (periodic[d]) p[d] -= prd[d] * std::nearbyint((p[d] - gpos[d]) / prd[d]);
     lmax[M_XHI] = std::max(lmax[M_XHI], p[0] + ext);
     lmax[M_NXLO] = std::max(lmax[M_NXLO], -(p[0] - ext));
     if (dim == 3) {
@@ -250,25 +281,16 @@ void ComputeSLMMeltpool::compute_vector()
 
   const double cutsq = 4.0 * hub->h * hub->h;
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double T = st[i][FixSLM::COL_T];
-    if (T > tmax_local || (T == tmax_local && tag[i] < tag_local)) {
-      tmax_local = T;
-      tag_local = tag[i];
-      itmax = i;
-    }
-    const double s = spacing(i);
-    lmax[M_TOP] = std::max(lmax[M_TOP], x[i][vz] + 0.5 * s);
     if (!melts(i) || !inside(i)) continue;
-
     lmax[M_COUNT] += 1.0;
     lmax[M_VMAX] = std::max(lmax[M_VMAX], mass[type[i]] / rho[i]);
     lmax[M_MMAX] = std::max(lmax[M_MMAX], mass[type[i]]);
     if (criterion == LIQUID) {
-      add_point(x[i], 0.5 * s);
+      add_point(x[i], 0.5 * spacing(i));
       continue;
     }
     add_point(x[i], 0.0);
+    const double T = st[i][FixSLM::COL_T];
     const double Tl = hub->material(type[i]).Tl;
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
@@ -285,18 +307,7 @@ void ComputeSLMMeltpool::compute_vector()
       add_point(p, 0.0);
     }
   }
-  lmax[M_TMAX] = tmax_local;
   MPI_Allreduce(lmax, gmax, NM, MPI_DOUBLE, MPI_MAX, world);
-
-  // the hottest particle: the lowest atom ID among equal maxima
-  const double tmax = gmax[M_TMAX];
-  tagint mytag = (itmax >= 0 && tmax_local == tmax) ? tag_local : MAXTAGINT;
-  tagint wintag;
-  MPI_Allreduce(&mytag, &wintag, 1, MPI_LMP_TAGINT, MPI_MIN, world);
-  double pos[3] = {0.0, 0.0, 0.0}, gpos[3];
-  if (itmax >= 0 && mytag == wintag)
-    for (int d = 0; d < 3; d++) pos[d] = x[itmax][d];
-  MPI_Allreduce(pos, gpos, 3, MPI_DOUBLE, MPI_SUM, world);
 
   // volume and mass of the pool, order-independent (see quanta())
   double ncount;
@@ -307,7 +318,7 @@ void ComputeSLMMeltpool::compute_vector()
     const double sm = quantum_scale(ncount, gmax[M_MMAX]);
     long long q[2] = {0, 0}, gq[2];
     for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit) || !melts(i) || !inside(i)) continue;
+      if (!melts(i) || !inside(i)) continue;
       q[0] += quanta(mass[type[i]] / rho[i], sv);
       q[1] += quanta(mass[type[i]], sm);
     }
@@ -323,7 +334,7 @@ void ComputeSLMMeltpool::compute_vector()
   if (ncount > 0.0) {
     vec[LENGTH] = gmax[M_XHI] + gmax[M_NXLO];
     vec[WIDTH] = dim == 3 ? gmax[M_YHI] + gmax[M_NYLO] : 0.0;
-    const double top = top_auto ? gmax[M_TOP] : ztop;
+    const double top = top_auto ? g2[1] : ztop;
     vec[DEPTH] = std::max(0.0, top + gmax[M_NZLO]);
     if (axis_flag)
       vec[RADIUS] = gmax[M_R];
