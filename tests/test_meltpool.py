@@ -277,3 +277,37 @@ def test_ranks_and_newton(tmp_path):
     for key, got in rows.items():
         for col in ref:
             assert np.array_equal(ref[col], got[col]), (key, col)
+
+
+def test_python_frames_of_a_conduction_run(tmp_path, monkeypatch):
+    """A hot spot held at 3000 K on the top face melts a pool by conduction, then cools
+    (hold removed): meltpool_frames of the dump (every 25 steps, as thermo) equals the
+    compute at every frame, peaks included, bit for bit; h is given to the deck as
+    $(1.5*v_dx) = 1.5000000000000001e-4 and to Python as 1.5e-4 (lattice pairs at
+    exactly 2h are excluded by both)."""
+    monkeypatch.chdir(tmp_path)
+    lines = ["units si", "atom_style sph", "boundary f f f", "variable dx equal 1e-4",
+             "lattice sc ${dx}", "region box block 0 16 0 16 0 8", "create_box 1 box",
+             "create_atoms 1 box", "mass 1 $(7200*v_dx^3)", "neighbor $(0.1*v_dx) bin",
+             f"fix hub all slm h $(1.5*v_dx) temperature 300 {STEEL}",
+             "region spot cylinder z 7.5 7.5 2.1 6.5 INF", "group spot region spot",
+             "fix heat spot slm/temperature 3000", "pair_style slm/conduction",
+             "pair_coeff * *", "timestep 5e-5", "compute rho all property/atom rho",
+             "compute iso all slm/meltpool criterion isotherm axis 7.5e-4 7.5e-4",
+             "compute liq all slm/meltpool",
+             "dump d all custom 25 melt.dump id type x y z mass c_rho f_hub[2] f_hub[4]",
+             "dump_modify d sort id format float %.17g",
+             "thermo_style custom step c_iso[*] c_liq[*]", "thermo_modify format float %.17g",
+             "thermo 25", "log melt.log", "run 150", "unfix heat", "run 100"]
+    run_in_process(lines, [])
+    rows = read_thermo("melt.log")    # the second run; its first row repeats step 150
+    for cid, kw in (("iso", dict(criterion="isotherm", liquidus=TL, h=H, axis=(7.5e-4, 7.5e-4))),
+                    ("liq", dict(criterion="liquid"))):
+        frames = {f["step"]: f for f in meltpool_frames("melt.dump", **kw)}
+        assert len(frames) == 11
+        for k, step in enumerate(rows["Step"]):
+            want = np.array([rows[f"c_{cid}[{c + 1}]"][k] for c in range(len(COLUMNS))])
+            got = np.array([frames[int(step)][c] for c in COLUMNS])
+            assert np.array_equal(got, want), (cid, step)
+        last = frames[250]
+        assert last["peak_depth"] > last["depth"] and last["peak_volume"] > last["volume"]

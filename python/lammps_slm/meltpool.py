@@ -161,7 +161,7 @@ def _crossings(fr, idx, melts, inside, tl, h, periodic, box):
     from scipy.spatial import cKDTree
     lo, hi = box
     prd = hi - lo
-    cutsq = 4.0 * h * h
+    cutsq = 4.0 * h * h * (1.0 - 1e-10)    # strictly inside the support, as the compute
     cut = 2.0 * h
     # the outside candidates and their periodic images near the faces (LAMMPS' ghosts)
     out_idx = np.flatnonzero(melts & ~inside)
@@ -186,7 +186,7 @@ def _crossings(fr, idx, melts, inside, tl, h, periodic, box):
         Ti, Tli = fr.T[i], tl[i]
         for k in tree.query_ball_point(xi, cut * (1.0 + 1e-9)):
             d = xj_all[k] - xi
-            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > cutsq:
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= cutsq:
                 continue
             Tj = fr.T[oj_all[k]]
             theta = min(1.0, (Ti - Tli) / (Ti - Tj)) if Ti > Tj else 0.0

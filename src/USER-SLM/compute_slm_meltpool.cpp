@@ -187,7 +187,7 @@ void ComputeSLMMeltpool::init_list(int, NeighList *ptr)
              extends half its spacing s = (m/rho)^(1/dim) beyond its centre
    isotherm: pool = particles with T >= T_L of their type; its boundary is
              where T crosses T_L by linear interpolation between a pool
-             particle and each neighbour outside (within 2h), plus the pool
+             particle and each neighbour outside (closer than 2h), plus the pool
              particles themselves (where no neighbour is outside, e.g. at a
              free surface)
    Depth is measured down from the top plane along z (y in 2-D).  Every
@@ -279,7 +279,9 @@ void ComputeSLMMeltpool::compute_vector()
     }
   };
 
-  const double cutsq = 4.0 * hub->h * hub->h;
+  // neighbours strictly inside the support: lattice pairs at exactly 2h (no
+  // kernel weight; common with h = 1.5 dx) are left out whatever the round-off of h
+  const double cutsq = 4.0 * hub->h * hub->h * (1.0 - 1e-10);
   for (int i = 0; i < nlocal; i++) {
     if (!melts(i) || !inside(i)) continue;
     lmax[M_COUNT] += 1.0;
@@ -298,7 +300,7 @@ void ComputeSLMMeltpool::compute_vector()
       const int j = jlist[jj] & NEIGHMASK;
       if (!melts(j) || inside(j)) continue;
       const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
-      if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > cutsq) continue;
+      if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= cutsq) continue;
       // j is outside by its own liquidus; if that is above T_i there is no
       // crossing of T_L(i) between them and the boundary stays at i
       const double Tj = st[j][FixSLM::COL_T];
