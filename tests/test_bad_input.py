@@ -283,6 +283,9 @@ CASES.update({
                               "fix hub two slm h 1.5e-4 temperature 1500 "
                               + MAT.replace("material 1", "material 2")],
                              [MP, "run 0"], ["slm/meltpool mp", "group all", "outside"]),
+    "mp_internal_fix_deleted": ([HUB, MP, "thermo_style custom step c_mp[1]"],
+                                ["unfix mp_PEAKS", "run 0"],
+                                ["slm/meltpool mp", "internal fix mp_PEAKS", "deleted"]),
 })
 
 

@@ -10,8 +10,8 @@ import pytest
 import lammps_slm
 from lammps_slm.run import is_wrapper, lmp_command
 
-EXPECTED = [f"{cat} style plugin {name}" for cat, names in lammps_slm.STYLES.items()
-            for name in names]
+EXPECTED = [f"{cat} style plugin {name}" for styles in (lammps_slm.STYLES, lammps_slm.INTERNAL)
+            for cat, names in styles.items() for name in names]
 
 
 def test_plugin_file_and_styles(lmp):

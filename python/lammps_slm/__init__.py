@@ -17,6 +17,8 @@ REPO = Path(__file__).resolve().parents[2]
 STYLES = {"fix": ["slm", "slm/temperature", "slm/dt"],
           "pair": ["slm/conduction", "slm/flow", "slm/surface"],
           "compute": ["slm/meltpool"]}
+# registered too, but internal (created by other styles, no doc page)
+INTERNAL = {"fix": ["SLM/MELTPOOL/PEAKS"]}
 
 
 def plugin_path():

@@ -198,6 +198,9 @@ void ComputeSLMMeltpool::init_list(int, NeighList *ptr)
 void ComputeSLMMeltpool::compute_vector()
 {
   invoked_vector = update->ntimestep;
+  // the user may have deleted the internal fix (unfix ID_PEAKS)
+  if (modify->get_fix_by_id(id_peaks) != peaks)
+    error->all(FLERR, "{} {}: its internal fix {} was deleted", CTX, id, id_peaks);
 
   const int dim = domain->dimension;
   const int vz = dim == 3 ? 2 : 1;    // the vertical direction
