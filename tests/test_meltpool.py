@@ -22,6 +22,18 @@ from conftest import STEEL, write_deck
 from lammps_slm.meltpool import COLUMNS, cross_section_png, meltpool_frames
 from lammps_slm.run import read_dump, read_thermo, run_deck
 
+def _have_mda():
+    """MDAnalysis >= 2.8 (additional dump columns); the Open MPI lane's Debian root has none."""
+    try:
+        import MDAnalysis
+    except ImportError:
+        return False
+    return tuple(int(p) for p in MDAnalysis.__version__.split(".")[:2]) >= (2, 8)
+
+
+NEEDS_MDA = pytest.mark.skipif(not _have_mda(), reason="MDAnalysis >= 2.8 not installed")
+BOTH = ["compute", pytest.param("python", marks=NEEDS_MDA)]
+
 DX = 1e-4
 H = 1.5e-4
 TL, TS = 1727.0, 1679.0
@@ -151,6 +163,7 @@ def test_no_pool_gives_zero_extents():
         assert np.all(vec[4:10] == 0.0) and np.all(vec[11:] == 0.0) and vec[10] == vec[0]
 
 
+@NEEDS_MDA
 def test_python_analysis_agrees_with_compute(tmp_path):
     """meltpool_frames on a dump of the state (format %.17g) gives the compute's vector
     bit for bit: the same arithmetic on the same doubles (positions read in double
@@ -171,7 +184,8 @@ def test_python_analysis_agrees_with_compute(tmp_path):
     assert m["length"] == got["isoa"]["length"]
 
 
-def test_isotherm_across_periodic_boundary(tmp_path):
+@pytest.mark.parametrize("part", BOTH)
+def test_isotherm_across_periodic_boundary(tmp_path, part):
     """A pool cut by a periodic face (y periodic, centre on the face y = 0): the images
     nearest to the hottest particle make it whole, so length, width and depth equal
     those of the same pool in the middle of a non-periodic box; the Python analysis
@@ -186,13 +200,16 @@ def test_isotherm_across_periodic_boundary(tmp_path):
     v = run_in_process(lines, ["iso", "liq"], dump)
     for cid in ("iso", "liq"):
         assert v[cid][4:10] == pytest.approx(ref[cid][4:10], rel=1e-9), cid
+    if part == "compute":
+        return
     for cid, kw in (("iso", dict(criterion="isotherm", liquidus=TL, h=H, top=CENTRE[2])),
                     ("liq", dict(criterion="liquid"))):
         fr = meltpool_frames(dump, **kw)[-1]
         assert np.array_equal(np.array([fr[c] for c in COLUMNS]), v[cid]), cid
 
 
-def test_2d(tmp_path):
+@pytest.mark.parametrize("part", BOTH)
+def test_2d(tmp_path, part):
     """2-D: depth along y, width 0, radius length/2 (no axis); the same bounds."""
     a, c = 6.3 * DX, 3.4 * DX
     xc, yc = 10 * DX, 8 * DX
@@ -214,6 +231,8 @@ def test_2d(tmp_path):
     assert iso[5] == 0.0 and liq[5] == 0.0
     assert c - DX ** 2 / (8 * c) - eps <= iso[6] <= c + eps
     assert iso[7] == pytest.approx(iso[4] / 2, rel=1e-15)
+    if part == "compute":
+        return
     for cid, kw in (("iso", dict(criterion="isotherm", liquidus=TL, h=H, top=yc)),
                     ("liq", dict(criterion="liquid"))):
         fr = meltpool_frames(dump, dimension=2, **kw)[-1]
@@ -279,6 +298,7 @@ def test_ranks_and_newton(tmp_path):
             assert np.array_equal(ref[col], got[col]), (key, col)
 
 
+@NEEDS_MDA
 def test_python_frames_of_a_conduction_run(tmp_path, monkeypatch):
     """A hot spot held at 3000 K on the top face melts a pool by conduction, then cools
     (hold removed): meltpool_frames of the dump (every 25 steps, as thermo) equals the

@@ -62,7 +62,14 @@ def _box_bounds(path):
 
 
 def _universe(path, columns):
-    import MDAnalysis as mda
+    try:
+        import MDAnalysis as mda
+    except ImportError as err:
+        raise ImportError("lammps_slm.meltpool needs MDAnalysis >= 2.8 "
+                          "(pip install 'MDAnalysis>=2.8')") from err
+    if tuple(int(p) for p in mda.__version__.split(".")[:2]) < (2, 8):
+        raise ImportError(f"lammps_slm.meltpool needs MDAnalysis >= 2.8 (additional dump "
+                          f"columns), found {mda.__version__}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")    # mass/element guessing from the numeric types
         return mda.Universe(str(path), topology_format="LAMMPSDUMP", format="LAMMPSDUMP",
