@@ -39,8 +39,9 @@ enum { M_XHI = 0, M_NXLO, M_YHI, M_NYLO, M_NZLO, M_R, M_COUNT, M_VMAX, M_MMAX, N
 /* ----------------------------------------------------------------------
    sum of the positive values v_i, independent of their order and so of the
    rank count: each value becomes an integer number of quanta vmax/2^k, with
-   k such that count * 2^k < 2^62; the integer sum is exact.  The relative
-   error (count/2^k of vmax) is that of a plain double sum of 10^6 terms.
+   k = 62 - bits(count), so that the integer sum cannot overflow and is exact.
+   Its relative error is at most 2^(bits-63) vmax/vmin: 1e-13 for 10^6 equal
+   terms, no worse than a plain double sum of them.
 ------------------------------------------------------------------------- */
 
 double quantum_scale(double count, double vmax)
