@@ -16,7 +16,9 @@ __version__ = "0.1.0"
 REPO = Path(__file__).resolve().parents[2]
 STYLES = {"fix": ["slm", "slm/temperature", "slm/dt", "slm/laser", "slm/loss"],
           "pair": ["slm/conduction", "slm/flow", "slm/surface"],
-          "compute": ["slm/energy"]}
+          "compute": ["slm/energy", "slm/meltpool"]}
+# registered too, but internal (created by other styles, no doc page)
+INTERNAL = {"fix": ["SLM/MELTPOOL/PEAKS"]}
 
 
 def plugin_path():
