@@ -35,7 +35,7 @@ LAMMPS_WANT="4 Feb 2025"
 
 # Debian packages of the root (changing this list re-runs apt-get install only)
 PACKAGES="openmpi-bin libopenmpi-dev g++ make cmake dpkg-dev xz-utils
-  python3 python3-dev python3-numpy python3-matplotlib python3-pytest"
+  python3 python3-dev python3-numpy python3-matplotlib python3-pytest python3-scipy"
 
 # LAMMPS configuration (changing it rebuilds LAMMPS): SPH + PLUGIN + PYTHON, nothing else
 LAMMPS_CMAKE="-DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=$PREFIX

@@ -50,7 +50,7 @@ PairSLMSurface::~PairSLMSurface()
 
 /* ----------------------------------------------------------------------
    pair_style slm/surface [threshold C] [delta balanced|plain]
-                          [curvature tangent|morris] [gradient corrected|plain]
+                          [curvature tangent|morris] [gradient corrected|plain|surface]
 ------------------------------------------------------------------------- */
 
 void PairSLMSurface::settings(int narg, char **arg)
@@ -76,7 +76,7 @@ void PairSLMSurface::settings(int narg, char **arg)
       tangent = SLM::choice(lmp, ctx, kw, v, {"morris", "tangent"});
     } else if (kw == "gradient") {
       if (!v) error->all(FLERR, "{}: keyword gradient needs a value", ctx);
-      corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected"});
+      corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected", "surface"});
     } else {
       error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);
     }
@@ -250,7 +250,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
                            -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
       // tangential parts P r_ij = r_ij - (n.r_ij) n seen from either end
       double qi = 0.0, pri = 0.0, qj = 0.0, prj = 0.0;
-      if (li && lj && tangent) {
+      if (li && lj && (tangent || corrected == 2)) {
         const double *ni = si + FixSLM::COL_NX, *nj = sj + FixSLM::COL_NX;
         const double dnx = nj[0] - ni[0], dny = nj[1] - ni[1], dnz = nj[2] - ni[2];
         const double dnr = dnx * dx + dny * dy + dnz * dz;
@@ -271,6 +271,12 @@ void PairSLMSurface::compute(int eflag, int vflag)
           b[SB_KDEN] += V * W;
           b[SB_QNUM] += V * q;
           b[SB_QDEN] += V * pr;
+          // grad T from the neighbours on the surface: their temperatures differ
+          // by the tangential gradient only, not by the steep normal one below a
+          // heated surface
+          b[SB_UX] += V * dT * dx;
+          b[SB_UY] += V * dT * dy;
+          b[SB_UZ] += V * dT * dz;
         }
         b[SB_TX] += V * dT * dx;
         b[SB_TY] += V * dT * dy;
@@ -308,7 +314,14 @@ void PairSLMSurface::compute(int eflag, int vflag)
     if (dsdT == 0.0) continue;
     const double plain[3] = {b[SB_TX], b[SB_TY], b[SB_TZ]};
     double gT[3] = {plain[0], plain[1], plain[2]};
-    if (corrected) SLM::solve_moment(dim, b + SB_MXX, plain, gT);
+    if (corrected == 1) SLM::solve_moment(dim, b + SB_MXX, plain, gT);
+    if (corrected == 2) {
+      // sum_j V_j (T_j - T_i) grad W over surface neighbours = QDEN/(dim-1) grad_s T
+      // for a tangential gradient (QDEN = sum_j V_j |P r_ij|^2 (-W'/r), isotropic in
+      // the tangent plane); the projection below removes the normal part
+      const double f = b[SB_QDEN] > 0.0 ? (dim - 1) / b[SB_QDEN] : 0.0;
+      for (int d = 0; d < 3; d++) gT[d] = f * b[SB_UX + d];
+    }
     const double *n = s + FixSLM::COL_NX;
     const double ndT = n[0] * gT[0] + n[1] * gT[1] + n[2] * gT[2];
     for (int d = 0; d < 3; d++) e[SD_GX + d] = dsdT * (gT[d] - n[d] * ndT);

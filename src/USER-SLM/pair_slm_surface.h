@@ -31,7 +31,7 @@ class PairSLMSurface : public PairSLM {
   // colour sums (pass 1) and surface sums (pass 2), owned + ghost
   enum { CA_C = 0, CA_GX, CA_GY, CA_GZ, NCA };
   enum { SB_KNUM = 0, SB_KDEN, SB_QNUM, SB_QDEN, SB_TX, SB_TY, SB_TZ, SB_MXX, SB_MYY, SB_MZZ, SB_MXY, SB_MXZ,
-         SB_MYZ, NSB };
+         SB_MYZ, SB_UX, SB_UY, SB_UZ, NSB };
   // kappa and grad_s sigma of flagged particles (forward), and their Shepard sums
   // over the flagged neighbours (reverse): weight, kappa, grad_s sigma
   enum { SD_K = 0, SD_GX, SD_GY, SD_GZ, SD_AW, SD_AK, SD_AGX, SD_AGY, SD_AGZ, NSD };
@@ -39,7 +39,8 @@ class PairSLMSurface : public PairSLM {
  protected:
   double threshold;          // surface flag: C < threshold
   int balanced;              // delta 2 |grad C| on all near-surface particles (else plain CSF)
-  int corrected;             // kernel-gradient correction of grad T on surface particles
+  int corrected;             // grad T on surface particles: 0 plain, 1 corrected (moment
+                             // matrix), 2 surface (from the surface particles only)
   int tangent;               // curvature: tangential moment, moved to the surface (else Morris)
   double **ca, **sb, **sd;
   std::vector<std::vector<double>> ctab;    // per type: flat-surface colours by layer

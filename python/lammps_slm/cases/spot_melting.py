@@ -19,7 +19,7 @@ REFERENCE = {"experiment, He et al. 2003": (0.48, 0.26),
 EXP_RADIUS, EXP_DEPTH, PAPER_TMAX = 0.48e-3, 0.26e-3, 3128.0
 HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
                 "laser_energy", "loss_energy", "kinetic", "residual", "radius", "depth",
-                "peak_radius", "peak_depth", "volume"]
+                "peak_radius", "peak_depth", "volume", "radius_TL", "depth_TL", "vmax"]
 
 
 def table(m):
@@ -47,6 +47,9 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
          "peak_radius_mm": float(hist["peak_radius"][end] * 1e3),
          "peak_depth_mm": float(hist["peak_depth"][end] * 1e3),
          "pool_volume_mm3": float(hist["volume"][end] * 1e9),
+         "radius_TL_mm": float(hist["radius_TL"][end] * 1e3),
+         "depth_TL_mm": float(hist["depth_TL"][end] * 1e3),
+         "max_speed_m_s": float(hist["vmax"].max()),
          "Tmax_end_K": float(hist["Tmax"][end]), "Tmax_peak_K": float(hist["Tmax"].max()),
          "laser_energy_J": float(hist["laser_energy"][end]),
          "loss_energy_J": float(hist["loss_energy"][end]),
@@ -67,9 +70,11 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
     if plot:
         from ..meltpool import cross_section_png
-        files["cross_section"] = str(cross_section_png(outdir / "spot.dump.end",
-                                                       outdir / "spot_cross_section.png",
-                                                       plane="y", value=0.6e-3))
+        cs = cross_section_png(outdir / "spot.dump.end", outdir / "spot_cross_section.png",
+                               plane="y", criterion="isotherm", liquidus=1727.0,
+                               h=1.5 * cfg["dx"], title=f"spot melting, t = {m['t_end_s']*1e3:.2f} ms, "
+                               f"dx = {cfg['dx']*1e6:g} um")
+        files["cross_section"] = str(cs["png"])
     res = {"case": NAME, "resolution": resolution, "metrics": m,
            "reference": {k: {"radius_mm": r, "depth_mm": d} for k, (r, d) in REFERENCE.items()},
            "criteria": crit, "passed": all(c["passed"] for c in crit.values()), "files": files}
