@@ -85,13 +85,14 @@ def cmd_demo(a):
     coarse resolution (dx = 25 um) on 2 ranks, with the melt-pool table."""
     from .cases import spot_melting
     out = Path(a.out)
-    print("USER-SLM demo: laser spot melting of 304 stainless steel (SPEC 3.3), 1967 W for "
-          "3 ms, dx = 25 um (36 864 particles), 2 MPI ranks")
-    res = spot_melting.run(resolution="ci", np_ranks=a.np, outdir=out,
+    print("USER-SLM demo: laser spot melting of 304 stainless steel (SPEC 3.3), 1967 W, "
+          "dx = 25 um (36 864 particles), 2 MPI ranks; the first 1.2 ms of the 3 ms pulse "
+          "(the coarse run is not stable to its end yet: doc/verification.md)")
+    res = spot_melting.run(resolution="short", np_ranks=a.np, outdir=out,
                            progress=_progress_printer())
     print(summary(res))
-    print("\nmelt pool at the end of the pulse against the experiment and the SPH results "
-          "of SPEC 3.3:")
+    print(f"\nmelt pool at t = {res['metrics']['t_end_s'] * 1e3:.2f} ms (the references are at the "
+          "end of the 3 ms pulse) against the experiment and the SPH results of SPEC 3.3:")
     print(res["table"])
     (out / "spot_melting.json").write_text(json.dumps(res, indent=2) + "\n")
     print(f"cross-section: {res['files']['cross_section']}")

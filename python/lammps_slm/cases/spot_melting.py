@@ -10,7 +10,10 @@ from ..run import EXAMPLES, read_thermo, run_deck
 NAME = "spot_melting"
 DESCRIPTION = "melt-pool radius and depth of a 3 ms, 1967 W spot on 304 steel vs experiment"
 DECK = EXAMPLES / "spot_melting" / "in.spot_melting"
-RESOLUTIONS = {"ci": {"dx": 25e-6}, "paper": {"dx": 12.5e-6}}
+# "short": the CI variant's first 1.2 ms (the coarse run is not stable to the end of
+# the pulse yet, see doc/verification.md); the demo and the fast tier use it
+RESOLUTIONS = {"ci": {"dx": 25e-6}, "paper": {"dx": 12.5e-6},
+               "short": {"dx": 25e-6, "tend": 1.2e-3}}
 # SPEC 3.3: melt-zone radius and depth (mm)
 REFERENCE = {"experiment, He et al. 2003": (0.48, 0.26),
              "Russell et al. 2018 (SPH)": (0.46, 0.25),
