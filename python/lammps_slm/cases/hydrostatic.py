@@ -11,18 +11,21 @@ NAME = "hydrostatic"
 DESCRIPTION = "liquid column at rest in a solid container: P = rho g depth, decay of KE"
 DECK = EXAMPLES / "hydrostatic" / "in.hydrostatic"
 RHO0, G, C, DX = 1000.0, 9.81, 2.0, 1.0e-4
-RESOLUTIONS = {"ci": {"nx": 8, "nz": 16, "tend": 0.15}, "paper": {"nx": 12, "nz": 24, "tend": 1.0}}
+RESOLUTIONS = {"ci": {"nx": 8, "nz": 16, "tend": 0.2}, "paper": {"nx": 12, "nz": 24, "tend": 1.0}}
 
 
 def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, delta=0.0,
-        tend=None):
+        tend=None, hfac=None, wtop=None):
+    """hfac (h/dx) and wtop (wall layers above the liquid) override the deck's
+    1.3 and 0, e.g. hfac=1.5, wtop=1 for the unstable earlier setup."""
     cfg = dict(RESOLUTIONS[resolution])
     if tend is not None:
         cfg["tend"] = tend
+    extra = {k: v for k, v in (("hfac", hfac), ("wtop", wtop)) if v is not None}
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     wall, log = run_deck(DECK, {"nx": cfg["nx"], "nz": cfg["nz"], "tend": cfg["tend"],
-                                "delta": delta, "out": "hydrostatic.dump"}, np=np_ranks, cwd=outdir,
+                                "delta": delta, "out": "hydrostatic.dump", **extra}, np=np_ranks, cwd=outdir,
                          log="log.hydrostatic", progress=progress)
     th = read_thermo(log)
     step, fr = read_dump(outdir / "hydrostatic.dump")[-1]
