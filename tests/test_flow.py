@@ -28,11 +28,28 @@ def verify(case, tmp_path, np_=2):
 @pytest.mark.verification
 def test_hydrostatic_pressure(tmp_path):
     """3-D column in a solid container, settled from uniform density: P vs depth
-    matches rho g depth (relative L2 <= 2 %, issue 3), and the kinetic energy has
-    decayed (a dissipative system at rest: the late KE is far below its peak)."""
+    matches rho g depth (relative L2 <= 2 %) and the kinetic energy at 0.2 s is
+    <= 1e-6 of its peak (issue 3; measured 1.25 % and 6.0e-7, the KE still falling
+    at about 5/s, so the margin grows with time rather than shrinking)."""
     m = verify("hydrostatic", tmp_path)["metrics"]
     assert m["pressure_l2_rel_error"] <= 0.02
-    assert m["ke_final_over_peak"] < 1e-3
+    assert m["ke_final_over_peak"] <= 1e-6
+
+
+@pytest.mark.verification
+def test_pressurised_box_comes_to_rest(tmp_path):
+    """A periodic liquid box at P = 16 Pa, particles displaced at random by 0.02 dx,
+    comes to rest with h = 1.3 dx, the smoothing length of the hydrostatic deck
+    (measured: KE falls at 12/s; with h = 1.5 dx it grows at 12/s, the reason
+    the hydrostatic column never came to rest there, doc/verification.md)."""
+    from lammps_slm.run import EXAMPLES, read_thermo, run_deck
+    _, log = run_deck(EXAMPLES / "hydrostatic" / "in.pressurised_box",
+                      {"hfac": 1.3, "tend": 0.2}, np=1, cwd=tmp_path)
+    th = read_thermo(log)
+    t, ke = th["Time"], th["c_ke"]
+    ke1 = ke[np.searchsorted(t, 0.1)]
+    # e^(-12 * 0.1) = 0.3; e^(+12 * 0.1) = 3.3 at h = 1.5 dx
+    assert ke[-1] < 0.5 * ke1
 
 
 @pytest.mark.mpi
