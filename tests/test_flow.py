@@ -212,7 +212,7 @@ def test_dt_adapts_and_time_accumulates(lmp):
 def test_density_diffusion_keeps_hydrostatics(tmp_path):
     """pair slm/flow delta 0.1 diffuses only the non-hydrostatic density excess:
     the settled column still has P = rho g depth (L2 <= 2 %), with less noise
-    than without it (measured 0.6 % vs 1.3 % at t = 0.3 s)."""
+    than without it (measured 0.36 % vs 1.21 % at t = 0.3 s)."""
     from lammps_slm.cases import hydrostatic
     m = hydrostatic.run("ci", np_ranks=2, outdir=tmp_path, plot=False, delta=0.1,
                         tend=0.05)["metrics"]
