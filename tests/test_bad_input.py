@@ -234,7 +234,7 @@ CASES.update({
     "surface_curvature_unknown": ([FLOWHUB], ["pair_style slm/surface curvature mean"],
                                   ["slm/surface", "curvature", "'mean'", "morris or tangent"]),
     "surface_gradient_unknown": ([FLOWHUB], ["pair_style slm/surface gradient sph"],
-                                 ["slm/surface", "gradient", "'sph'", "plain or corrected"]),
+                                 ["slm/surface", "gradient", "'sph'", "plain, corrected or surface"]),
     "surface_unknown_keyword": ([FLOWHUB], ["pair_style slm/surface kappa 1"],
                                 ["slm/surface", "unknown keyword", "'kappa'"]),
     "surface_cutoff_mismatch": ([FLOWHUB, "pair_style slm/surface"], ["pair_coeff * * 2e-4", "run 0"],
