@@ -96,3 +96,20 @@ def test_depth_from_colour(measured):
     assert abs(measured["depth_second_layer"] - 1.5) <= 1e-12
     assert abs(measured["depth_midway"] - 1.0) <= 1e-12
     assert abs(measured["depth_exposed"] - 0.5) <= 1e-12
+
+
+def test_laser_footprint_and_total(measured):
+    """The erf footprint fraction of fix slm/laser equals a 2000 x 2000 midpoint sum
+    of the Gaussian over a rectangle (to 1e-6), and Q_L integrated over the half
+    space is (1 - K) P (to 1e-6: the depth quadrature's error)."""
+    assert measured["laser_fraction_rel_error"] < 1e-6
+    assert measured["laser_total_rel_error"] < 1e-6
+
+
+def test_scan_path(measured):
+    """A line, a laser-off jump and a dwell: positions and power at chosen times
+    exact to 1e-15 m, the path off at its end point, the total duration, and a
+    zero-length line rejected."""
+    assert measured["scan_path_error"] < 1e-15
+    assert measured["scan_path_duration_error"] < 1e-15
+    assert measured["scan_path_parse_ok"] == 1

@@ -1,6 +1,7 @@
 // USER-SLM: measurements of the header-only physics, printed as
 // "name value" lines; tests/test_physics.py asserts them.
 #include "slm_kernel.h"
+#include "slm_laser.h"
 #include "slm_material.h"
 #include "slm_surface.h"
 
@@ -195,5 +196,55 @@ int main()
   SLM::solve_moment(3, M, b, g);
   std::printf("moment_solve_error %.6e\n",
               std::max({std::fabs(g[0] - g0[0]), std::fabs(g[1] - g0[1]), std::fabs(g[2] - g0[2])}));
+
+  // laser: the erf footprint integral against a midpoint sum of the Gaussian, and the
+  // volume integral of Q_L over a half space, (1 - K) P
+  {
+    SLM::Beam beam;
+    beam.radius = 1e-4;
+    beam.reflectance = 0.7;
+    beam.alpha = 1e5;
+    const double x0 = -0.5e-4, x1 = 1.5e-4, y0 = 0.2e-4, y1 = 0.9e-4, bx = 0.1e-4, by = 0.3e-4;
+    const int n = 2000;
+    double sum = 0.0;
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++) {
+        const double x = x0 + (i + 0.5) * (x1 - x0) / n, y = y0 + (j + 0.5) * (y1 - y0) / n;
+        const double r2 = (x - bx) * (x - bx) + (y - by) * (y - by);
+        sum += 2.0 / (M_PI * beam.radius * beam.radius) * beam.gauss(r2);
+      }
+    sum *= (x1 - x0) * (y1 - y0) / (double(n) * n);
+    std::printf("laser_fraction_rel_error %.6e\n",
+                std::fabs(beam.fraction(x0, x1, y0, y1, bx, by) / sum - 1.0));
+    // Q_L integrated over the plane (erf fraction of the whole plane: 1) and depth
+    double depth = 0.0;
+    const int nz = 200000;
+    const double dz = 50.0 / beam.alpha / nz;
+    for (int k = 0; k < nz; k++) depth += beam.q(100.0, 0.0, (k + 0.5) * dz) * dz;
+    // the r = 0 value times the Gaussian's area integral pi r_L^2 / 2
+    const double total = depth * M_PI * beam.radius * beam.radius / 2.0;
+    std::printf("laser_total_rel_error %.6e\n", std::fabs(total / ((1.0 - 0.7) * 100.0) - 1.0));
+  }
+
+  // scan path: a line, a jump with the laser off and a dwell; times and positions
+  {
+    SLM::ScanPath path;
+    const std::string e1 = path.add_line({"line"}, {0.0, 0.0, 1e-3, 0.0, 0.5, 100.0});
+    const std::string e2 = path.add_line({"line"}, {1e-3, 0.0, 1e-3, 1e-4, 1.0, 0.0});
+    const std::string e3 = path.add_line({"dwell"}, {1e-3, 1e-4, 1e-3, 50.0});
+    const std::string bad = path.add_line({"line"}, {0.0, 0.0, 0.0, 0.0, 1.0, 1.0});
+    double x, y, p, err = 0.0;
+    path.at(1e-3, x, y, p);    // half way along the first line
+    err = std::max({err, std::fabs(x - 0.5e-3), std::fabs(y), std::fabs(p - 100.0)});
+    path.at(2e-3 + 0.5e-4, x, y, p);    // half way along the jump, laser off
+    err = std::max({err, std::fabs(x - 1e-3), std::fabs(y - 0.5e-4), std::fabs(p)});
+    path.at(2.1e-3 + 0.5e-3, x, y, p);    // dwelling
+    err = std::max({err, std::fabs(x - 1e-3), std::fabs(y - 1e-4), std::fabs(p - 50.0)});
+    path.at(5e-3, x, y, p);    // after the end: off at the end point
+    err = std::max({err, std::fabs(x - 1e-3), std::fabs(y - 1e-4), std::fabs(p)});
+    std::printf("scan_path_error %.6e\n", err);
+    std::printf("scan_path_duration_error %.6e\n", std::fabs(path.duration() - 3.1e-3));
+    std::printf("scan_path_parse_ok %d\n", int(e1.empty() && e2.empty() && e3.empty() && !bad.empty()));
+  }
   return 0;
 }
