@@ -6,6 +6,7 @@
 #include "compute_slm_meltpool.h"
 
 #include "slm_args.h"
+#include "slm_restart.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -379,14 +380,11 @@ void FixSLMMeltpoolPeaks::update(bigint now, const double *values, double *out)
 // layout: count, the compute's settings, the peaks so far
 void FixSLMMeltpoolPeaks::write_restart(FILE *fp)
 {
-  if (comm->me != 0) return;
   std::vector<double> buf;
   buf.push_back(static_cast<double>(settings.size() + NPEAK));
   buf.insert(buf.end(), settings.begin(), settings.end());
   for (int k = 0; k < NPEAK; k++) buf.push_back(std::max(committed[k], current[k]));
-  const int size = static_cast<int>(buf.size() * sizeof(double));
-  fwrite(&size, sizeof(int), 1, fp);
-  fwrite(buf.data(), sizeof(double), buf.size(), fp);
+  SLM::write_doubles(lmp, fp, buf.data(), static_cast<int>(buf.size()));
 }
 
 void FixSLMMeltpoolPeaks::restart(char *buf)

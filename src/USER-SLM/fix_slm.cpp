@@ -5,6 +5,7 @@
 #include "fix_slm.h"
 
 #include "slm_args.h"
+#include "slm_restart.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -480,11 +481,7 @@ void FixSLM::post_run()
 
 void FixSLM::write_restart(FILE *fp)
 {
-  if (comm->me == 0) {
-    int size = sizeof(double);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(&e_ref, sizeof(double), 1, fp);
-  }
+  SLM::write_doubles(lmp, fp, &e_ref, 1);
 }
 
 void FixSLM::restart(char *buf)
@@ -733,9 +730,7 @@ int FixSLM::pack_restart(int i, double *buf)
 void FixSLM::unpack_restart(int nlocal, int nth)
 {
   double **extra = atom->extra;
-  int m = 0;
-  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  m++;
+  int m = SLM::extra_start(extra, nlocal, nth);
   for (int k = 0; k < NTHERM; k++) state[nlocal][k] = extra[nlocal][m++];
 }
 

@@ -253,24 +253,30 @@ void FixSLMLaser::compute_power()
                                      y0 + (iy + 1) * cy, bx, by);
   }
 
-  // depths; with exact weights, relative to the shallowest atom so that the
+  // the depth below the column's top or the plane (atoms above it: 0)
+  auto depth = [&](int i, long c) {
+    return depth_surface ? colmax[c] - x[i][2] : std::max(0.0, zplane - x[i][2]);
+  };
+  // exact weights are taken relative to the shallowest atom, so that the
   // exponentials cannot all underflow
-  double dmin = std::numeric_limits<double>::infinity();
+  double dmin = 0.0;
+  if (exact) {
+    dmin = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit) || !hub->has_material(type[i])) continue;
+      const long c = column(x[i]);
+      if (c >= 0) dmin = std::min(dmin, depth(i, c));
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &dmin, 1, MPI_DOUBLE, MPI_MIN, world);
+  }
+
+  // qe[i][0] is zero on entry (FixSLMSource::post_force)
+  double wsum = 0.0;
   for (int i = 0; i < nlocal; i++) {
-    qe[i][0] = 0.0;
     if (!(mask[i] & groupbit) || !hub->has_material(type[i])) continue;
     const long c = column(x[i]);
     if (c < 0) continue;
-    const double d = depth_surface ? colmax[c] - x[i][2] : std::max(0.0, zplane - x[i][2]);
-    qe[i][0] = -1.0 - d;    // marks the atom, keeps its depth until the weights
-    dmin = std::min(dmin, d);
-  }
-  if (exact) MPI_Allreduce(MPI_IN_PLACE, &dmin, 1, MPI_DOUBLE, MPI_MIN, world);
-
-  double wsum = 0.0;
-  for (int i = 0; i < nlocal; i++) {
-    if (qe[i][0] == 0.0) continue;
-    const double d = -1.0 - qe[i][0];
+    const double d = depth(i, c);
     const double dxb = x[i][0] - bx, dyb = x[i][1] - by;
     const double r2 = dxb * dxb + dyb * dyb;
     const double vol = hub->volume(i);

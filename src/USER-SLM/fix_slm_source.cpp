@@ -4,6 +4,8 @@
 
 #include "fix_slm_source.h"
 
+#include "slm_restart.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
@@ -149,10 +151,9 @@ int FixSLMSource::pack_restart(int i, double *buf)
 void FixSLMSource::unpack_restart(int nlocal, int nth)
 {
   double **extra = atom->extra;
-  int m = 0;
-  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  qe[nlocal][0] = extra[nlocal][m + 1];
-  qe[nlocal][1] = extra[nlocal][m + 2];
+  const int m = SLM::extra_start(extra, nlocal, nth);
+  qe[nlocal][0] = extra[nlocal][m];
+  qe[nlocal][1] = extra[nlocal][m + 1];
 }
 
 int FixSLMSource::size_restart(int)
@@ -167,11 +168,7 @@ int FixSLMSource::maxsize_restart()
 
 void FixSLMSource::write_restart(FILE *fp)
 {
-  if (comm->me == 0) {
-    int size = sizeof(double);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(&etotal, sizeof(double), 1, fp);
-  }
+  SLM::write_doubles(lmp, fp, &etotal, 1);
 }
 
 void FixSLMSource::restart(char *buf)

@@ -4,6 +4,8 @@
 
 #include "fix_slm_temperature.h"
 
+#include "slm_restart.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
@@ -121,11 +123,7 @@ double FixSLMTemperature::compute_vector(int n)
 
 void FixSLMTemperature::write_restart(FILE *fp)
 {
-  if (comm->me == 0) {
-    int size = sizeof(double);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(&energy, sizeof(double), 1, fp);
-  }
+  SLM::write_doubles(lmp, fp, &energy, 1);
 }
 
 void FixSLMTemperature::restart(char *buf)
