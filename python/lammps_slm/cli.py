@@ -40,10 +40,22 @@ def cmd_verify(a):
     if a.resolution not in mod.RESOLUTIONS:
         print(f"slm verify {a.case}: unknown resolution '{a.resolution}'", file=sys.stderr)
         return 2
+    deck_vars = {}
+    for item in a.var:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            print(f"slm verify: --var '{item}': expected NAME=VALUE", file=sys.stderr)
+            return 2
+        deck_vars[name] = value
+    if deck_vars and not getattr(mod, "DECK_VARIABLES", False):
+        print(f"slm verify {a.case}: --var is not supported by this case (its deck "
+              "variables are fixed by the resolution)", file=sys.stderr)
+        return 2
     out = Path(a.out or f"verify_{a.case}_{a.resolution}")
-    print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}  (output in {out})")
+    extra = "".join(f" --var {k}={v}" for k, v in deck_vars.items())
+    print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}{extra}  (output in {out})")
     res = mod.run(resolution=a.resolution, np_ranks=a.np, outdir=out,
-                  progress=None if a.quiet else _progress_printer())
+                  progress=None if a.quiet else _progress_printer(), **deck_vars)
     print(summary(res))
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
@@ -126,6 +138,9 @@ def main(argv=None):
     v.add_argument("--json", help="write metrics, references and verdict to this file")
     v.add_argument("--out", help="output folder")
     v.add_argument("--quiet", action="store_true")
+    v.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a deck variable (cases spot_melting and powder_track), e.g. "
+                        "--var deposit=point")
     v.set_defaults(func=cmd_verify)
 
     b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")

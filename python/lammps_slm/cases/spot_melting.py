@@ -9,6 +9,8 @@ from ..run import EXAMPLES, read_thermo, run_deck
 
 NAME = "spot_melting"
 DESCRIPTION = "melt-pool radius and depth of a 3 ms, 1967 W spot on 304 steel vs experiment"
+# deck variables may be overridden (slm verify --var NAME=VALUE)
+DECK_VARIABLES = True
 DECK = EXAMPLES / "spot_melting" / "in.spot_melting"
 # "short": the CI variant's first 1.2 ms (the coarse run is not stable to the end of
 # the pulse yet, see doc/verification.md); the demo and the fast tier use it
@@ -44,7 +46,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
     end = -1
-    m = {"np": np_ranks, "dx": cfg["dx"], "particles": int(th["Atoms"][-1]) if "Atoms" in th else None,
+    m = {"np": np_ranks, "dx": cfg["dx"], "deposit": str(cfg.get("deposit", "exact")), "particles": int(th["Atoms"][-1]) if "Atoms" in th else None,
          "wall_time_s": wall, "steps": int(th["Step"][-1]), "t_end_s": float(hist["time"][end]),
          "radius_mm": float(hist["radius"][end] * 1e3), "depth_mm": float(hist["depth"][end] * 1e3),
          "peak_radius_mm": float(hist["peak_radius"][end] * 1e3),

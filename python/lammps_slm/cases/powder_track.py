@@ -1,0 +1,183 @@
+"""Laser track over a powder layer on a substrate (SPEC 3.4): the melt-track width,
+depth and the fraction of powder melted at 0.7 ms, for uniform 25 um grains and for
+grains of 17-25 um."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..run import EXAMPLES, read_dump, read_thermo, run_deck
+
+NAME = "powder_track"
+DESCRIPTION = "laser track (150 W, 0.7 m/s) over a powder layer: track width, depth, melted powder"
+# deck variables may be overridden (slm verify --var NAME=VALUE)
+DECK_VARIABLES = True
+DECK = EXAMPLES / "powder_track" / "in.powder_track"
+# SPEC 3.4: substrate 0.5 x 0.16 x 0.04 mm; the layer thickness is our decision (30 um:
+# one 25 um grain with the recoater's clearance); dx = 2 um gives the paper's ~525 000
+# particles, 10 um is the CI variant (a 25 um grain is then about 8 particles)
+GEOMETRY = {"box": (0.5e-3, 0.16e-3), "layer": 30e-6, "substrate": 40e-6}
+POWDERS = {"uniform": 25e-6, "range": (17e-6, 25e-6)}
+RESOLUTIONS = {"ci": {"dx": 10e-6, "powder": "uniform"},
+               "ci_range": {"dx": 10e-6, "powder": "range"},
+               "medium": {"dx": 5e-6, "powder": "uniform"},
+               "medium_range": {"dx": 5e-6, "powder": "range"},
+               "paper": {"dx": 2e-6, "powder": "uniform"},
+               "paper_range": {"dx": 2e-6, "powder": "range"}}
+R_LASER, SPEED, X0 = 0.03e-3, 0.7, 0.0
+SNAPSHOTS_US = (200, 400, 700)
+HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
+                "laser_energy", "loss_energy", "kinetic", "residual", "length", "width",
+                "depth", "vmax"]
+BIN = 10e-6    # width of the slices along the track in which the width is measured (m)
+
+
+def peak_liquid_fraction(path):
+    """Largest liquid fraction of every particle over the frames of the melt record
+    (dump of id f_hub[3]): sorted ids, their peak f_L, and the particle count of the
+    first frame."""
+    text = Path(path).read_text()
+    ids, peak = None, None
+    for frame in text.split("ITEM: TIMESTEP")[1:]:
+        body = frame.split("ITEM: ATOMS", 1)[1].split("\n", 1)[1]
+        a = np.array(body.split(), float).reshape(-1, 2)
+        order = np.argsort(a[:, 0], kind="stable")
+        fid, fl = a[order, 0].astype(np.int64), a[order, 1]
+        if ids is None:
+            ids, peak, n0 = fid, fl, len(fid)
+            continue
+        if fid.shape != ids.shape or np.any(fid != ids):
+            # particles are never created or deleted here (thermo lost error)
+            raise RuntimeError(f"{path}: the set of particles changed between frames")
+        peak = np.maximum(peak, fl)
+    return ids, peak, n0
+
+
+def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_width=BIN):
+    """Melt-track metrics from the end state (a dump frame) and the peak f_L.
+
+    Slices of width bin_width along x between x0 + 2 r_L and x_beam - 2 r_L (the
+    start and the pool under the beam left out). A particle has melted when its
+    peak liquid fraction exceeded 1/2 (the model's phase switch)."""
+    order = np.argsort(end["id"])
+    fid = end["id"][order].astype(np.int64)
+    if fid.shape != ids.shape or np.any(fid != ids):
+        raise RuntimeError("the end state and the melt record hold different particles")
+    x, y, z = (end[c][order] for c in ("x", "y", "z"))
+    typ = end["type"][order].astype(int)
+    melted = peak > 0.5
+    powder = typ == 2
+    substrate = ~powder
+    lo, hi = x0 + 2 * r_laser, x_beam - 2 * r_laser
+    edges = np.arange(lo, hi + 0.5 * bin_width, bin_width)
+    widths, sub_widths, depths, gaps = [], [], [], 0
+    for a, b in zip(edges[:-1], edges[1:]):
+        s = melted & (x >= a) & (x < b)
+        ss = s & substrate
+        if not ss.any():
+            gaps += 1          # nothing of the substrate melted here: the track is broken
+        widths.append(np.ptp(y[s]) + dx if s.any() else 0.0)
+        sub_widths.append(np.ptp(y[ss]) + dx if ss.any() else 0.0)
+        # depth of the melted substrate below its top face z = 0
+        depths.append(max(0.0, -(z[ss].min() - 0.5 * dx)) if ss.any() else 0.0)
+    widths, sub_widths, depths = map(np.asarray, (widths, sub_widths, depths))
+    swath = powder & (np.abs(y - yc) <= r_laser) & (x >= lo) & (x < hi)
+    return {
+        "slices": len(widths), "slice_width_m": bin_width,
+        "track_width_mean_um": float(widths.mean() * 1e6),
+        "track_width_std_um": float(widths.std() * 1e6),
+        "substrate_melt_width_mean_um": float(sub_widths.mean() * 1e6),
+        "substrate_melt_width_std_um": float(sub_widths.std() * 1e6),
+        "melt_depth_mean_um": float(depths.mean() * 1e6),
+        "melt_depth_max_um": float(depths.max() * 1e6),
+        "track_gaps": int(gaps),
+        "powder_melted_fraction": float(melted[powder].sum() / max(1, powder.sum())),
+        "powder_melted_fraction_in_beam_swath": float(melted[swath].sum() / max(1, swath.sum())),
+    }, {"widths": widths, "edges": edges}
+
+
+def field_png(path, png, yc, dx, title):
+    """Temperature field: top view (the highest particle of each column on top) and
+    the section through the track axis."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    f = read_dump(path)[-1][1]
+    x, y, z, T = f["x"] * 1e3, f["y"] * 1e3, f["z"] * 1e3, f["f_hub[2]"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6.5), constrained_layout=True)
+    o = np.argsort(z)
+    kw = dict(cmap="inferno", vmin=298, vmax=max(2000.0, float(np.percentile(T, 99.9))))
+    s = 2.0 * (dx / 5e-6) ** 2
+    sc = a1.scatter(x[o], y[o], c=T[o], s=s, **kw)
+    a1.set_aspect("equal")
+    a1.set_ylabel("y (mm)")
+    a1.set_title(title + ": top view")
+    sec = np.abs(f["y"] - yc) <= 0.5 * dx + 1e-12
+    a2.scatter(x[sec], z[sec], c=T[sec], s=4 * s, **kw)
+    a2.set_aspect("equal")
+    a2.set_xlabel("x (mm)")
+    a2.set_ylabel("z (mm)")
+    a2.set_title("section through the track axis")
+    fig.colorbar(sc, ax=(a1, a2), label="T (K)", shrink=0.8)
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
+
+
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=1, **deck_vars):
+    from .. import powder as pw
+    cfg = dict(RESOLUTIONS[resolution])
+    kind = cfg.pop("powder")
+    cfg.update(deck_vars)
+    dx = float(cfg["dx"])
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    layer = pw.generate(box=GEOMETRY["box"], layer=GEOMETRY["layer"], dx=dx,
+                        diameters=POWDERS[kind], seed=seed, substrate=GEOMETRY["substrate"],
+                        headroom=GEOMETRY["layer"])
+    layer.write_data(outdir / "powder.data")
+    layer.write_json(outdir / "powder.json")
+    wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
+                         cwd=outdir, log="log.track", progress=progress)
+    h = np.loadtxt(outdir / "track.dump.hist")
+    hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
+    th = read_thermo(log)
+    t_end = float(hist["time"][-1])
+    snaps = sorted(outdir.glob("track.dump.*us"), key=lambda p: int(re.findall(r"(\d+)us$", p.name)[0]))
+    ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
+    end = read_dump(snaps[-1])[-1][1]
+    yc = 0.5 * layer.box[1]
+    x_beam = X0 + SPEED * t_end
+    tm, _ = track_metrics(end, ids, peak, dx, x_beam, yc)
+    m = {"np": np_ranks, "dx": dx, "powder": kind, "seed": seed,
+         "particles": int(layer.n_particles), "grains": int(layer.n_grains),
+         "layer_solid_fraction": float(layer.layer_fraction),
+         "bed_packing_fraction": (None if layer.bed_packing_fraction is None
+                                  else float(layer.bed_packing_fraction)),
+         "wall_time_s": wall, "steps": int(th["Step"][-1]), "t_end_s": t_end,
+         "Tmax_peak_K": float(hist["Tmax"].max()), "max_speed_m_s": float(hist["vmax"].max()),
+         "laser_energy_J": float(hist["laser_energy"][-1]),
+         "loss_energy_J": float(hist["loss_energy"][-1]),
+         "energy_residual_rel": float(abs(hist["residual"][-1]) / hist["laser_energy"][-1]),
+         "lost_particles": int(n_start - len(end["id"]))}
+    m.update(tm)
+    crit = {"energy_residual_rel": {"value": m["energy_residual_rel"], "max": 0.01,
+                                    "passed": m["energy_residual_rel"] <= 0.01},
+            "no_particle_lost": {"value": m["lost_particles"], "max": 0,
+                                 "passed": m["lost_particles"] == 0},
+            "powder_melted": {"value": m["powder_melted_fraction"], "min": 1e-12,
+                              "passed": m["powder_melted_fraction"] > 0.0},
+            "track_continuous": {"value": m["track_gaps"], "max": 0,
+                                 "passed": m["track_gaps"] == 0 and m["slices"] > 0}}
+    files = {"history": str(outdir / "track.dump.hist"), "log": str(log),
+             "powder": str(outdir / "powder.json")}
+    if plot:
+        for p in snaps:
+            us = int(re.findall(r"(\d+)us$", p.name)[0])
+            png = outdir / f"track_T_{us}us.png"
+            field_png(p, png, yc, dx, f"powder track ({kind}), t = {us / 1e3:g} ms, dx = {dx * 1e6:g} um")
+            files[f"field_{us}us"] = str(png)
+    m["build_plate_particles"] = int(n_start - layer.n_particles)
+    return {"case": NAME, "resolution": resolution, "metrics": m, "criteria": crit,
+            "passed": all(c["passed"] for c in crit.values()), "files": files}
