@@ -27,7 +27,8 @@ def _timed_runs(log):
 
 
 
-def side_by_side(deck, name, baseline, ours, n, steps, ranks, reps, outdir, progress):
+def side_by_side(deck, name, baseline, ours, n, steps, ranks, reps, outdir, progress,
+                 variables=None):
     """Built-in style vs ours from one deck; min over reps of the warm run's Pair time.
 
     The 'BENCH name' print comes after the warm-up run and before the timed one,
@@ -38,7 +39,7 @@ def side_by_side(deck, name, baseline, ours, n, steps, ranks, reps, outdir, prog
     for np_ in ranks:
         best = {}
         for rep in range(reps):
-            wall, log = run_deck(BENCH / deck, {"n": n, "nsteps": steps},
+            wall, log = run_deck(BENCH / deck, dict(variables or {"n": n}, nsteps=steps),
                                  np=np_, cwd=outdir, log=f"log.{name}.np{np_}.{rep}")
             for style, r in _timed_runs(log).items():
                 if style not in best or r["pair"] < best[style]["pair"]:
@@ -83,6 +84,25 @@ def full(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_full", progress=pr
                         "pair hybrid/overlay slm/flow slm/conduction slm/surface + fix slm + "
                         "fix slm/laser + fix slm/loss (the complete model)",
                         n, steps, ranks, reps, outdir, progress)
+
+
+def powder(n=5, steps=200, ranks=(1, 2), reps=3, outdir="bench_powder", progress=print):
+    """The powder-track case (SPEC 3.4 geometry) at dx = n um with uniform 25 um grains."""
+    from . import powder as pw
+    from .cases.powder_track import GEOMETRY
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    dx = n * 1e-6
+    layer = pw.generate(box=GEOMETRY["box"], layer=GEOMETRY["layer"], dx=dx, diameters=25e-6,
+                        seed=1, substrate=GEOMETRY["substrate"], headroom=GEOMETRY["layer"])
+    layer.write_data(outdir / "powder.data")
+    return side_by_side("in.bench_powder", "powder",
+                        "pair hybrid/overlay sph/taitwater/morris sph/heatconduction + fix sph "
+                        "(built-in SPH package)",
+                        "the complete model of examples/powder_track (flow, conduction, "
+                        "surface tension with Sahoo sigma(T), laser, losses, gravity)",
+                        n, steps, ranks, reps, outdir, progress,
+                        variables={"data": "powder.data", "dx": dx})
 
 
 def table(res):
@@ -130,7 +150,8 @@ def surface_table(res):
     return "\n".join(lines)
 
 
-BENCHMARKS = {"conduction": conduction, "flow": flow, "surface": surface, "full": full}
+BENCHMARKS = {"conduction": conduction, "flow": flow, "surface": surface, "full": full,
+              "powder": powder}
 
 
 def write_json(res, path):
@@ -184,4 +205,4 @@ def stefan_table(res):
 
 
 BENCHMARKS["stefan"] = stefan
-TABLES = {"conduction": table, "flow": table, "full": table, "surface": surface_table, "stefan": stefan_table}
+TABLES = {"conduction": table, "flow": table, "full": table, "powder": table, "surface": surface_table, "stefan": stefan_table}

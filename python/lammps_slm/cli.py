@@ -83,8 +83,9 @@ def cmd_bench(a):
               file=sys.stderr)
         return 2
     ranks = tuple(int(r) for r in a.np.split(","))
-    res = bench.BENCHMARKS[a.name](n=a.n, steps=a.steps, ranks=ranks, reps=a.reps,
-                                   outdir=a.out or f"bench_{a.name}")
+    size = {} if a.n is None else {"n": a.n}
+    res = bench.BENCHMARKS[a.name](steps=a.steps, ranks=ranks, reps=a.reps,
+                                   outdir=a.out or f"bench_{a.name}", **size)
     print(bench.TABLES[a.name](res))
     if a.json:
         bench.write_json(res, a.json)
@@ -144,10 +145,12 @@ def main(argv=None):
     v.set_defaults(func=cmd_verify)
 
     b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")
-    b.add_argument("name", help="conduction | flow | surface | full | stefan")
+    b.add_argument("name", help="conduction | flow | surface | full | powder | stefan")
     b.add_argument("--np", default="1,2",
                    help="comma-separated rank counts (default 1,2; stefan uses the first)")
-    b.add_argument("--n", type=int, default=40, help="lattice points per side (default 40)")
+    b.add_argument("--n", type=int, default=None,
+                   help="size: lattice points per side (conduction 40, flow 30, surface 24, "
+                        "full 40), or dx in um (powder, default 5)")
     b.add_argument("--steps", type=int, default=200)
     b.add_argument("--reps", type=int, default=3)
     b.add_argument("--json")

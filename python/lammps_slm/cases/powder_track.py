@@ -16,11 +16,12 @@ DECK_VARIABLES = True
 DECK = EXAMPLES / "powder_track" / "in.powder_track"
 # SPEC 3.4: substrate 0.5 x 0.16 x 0.04 mm; the layer thickness is our decision (30 um:
 # one 25 um grain with the recoater's clearance); dx = 2 um gives the paper's ~525 000
-# particles, 10 um is the CI variant (a 25 um grain is then about 8 particles)
+# particles, 10 um is the CI variant (a 25 um grain is then about 8 particles; the
+# 17-25 um powder needs dx <= 8.5 um, half its smallest grain)
 GEOMETRY = {"box": (0.5e-3, 0.16e-3), "layer": 30e-6, "substrate": 40e-6}
 POWDERS = {"uniform": 25e-6, "range": (17e-6, 25e-6)}
 RESOLUTIONS = {"ci": {"dx": 10e-6, "powder": "uniform"},
-               "ci_range": {"dx": 10e-6, "powder": "range"},
+               "ci_range": {"dx": 8e-6, "powder": "range"},
                "medium": {"dx": 5e-6, "powder": "uniform"},
                "medium_range": {"dx": 5e-6, "powder": "range"},
                "paper": {"dx": 2e-6, "powder": "uniform"},

@@ -1,0 +1,80 @@
+"""Laser track over a powder layer (SPEC 3.4, issue 6): the melt-track measurement on
+a constructed track, and the coarse variant's physical invariants."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lammps_slm.cases import powder_track
+
+
+def _lattice_frame(nx, ny, nz, dx):
+    i, j, k = np.meshgrid(np.arange(nx), np.arange(ny), np.arange(nz), indexing="ij")
+    x, y, z = ((a.ravel() + 0.5) * dx for a in (i, j, k))
+    z = z - 4 * dx                       # four substrate layers below z = 0 ...
+    typ = np.where(z > 0, 2, 1)          # ... and the powder above
+    ids = np.arange(1, x.size + 1)
+    return {"id": ids.astype(float), "type": typ.astype(float), "x": x, "y": y, "z": z}
+
+
+def test_track_metrics_of_a_constructed_track():
+    """A band |y - yc| < W/2 melted down to 2 dx below the substrate's top: width W,
+    depth 2 dx, every slice continuous; cutting the band leaves gaps."""
+    dx, nx, ny, nz = 5e-6, 100, 32, 6
+    f = _lattice_frame(nx, ny, nz, dx)
+    yc, W = 0.5 * ny * dx, 12 * dx
+    band = (np.abs(f["y"] - yc) < 0.5 * W) & (f["z"] > -2 * dx)
+    peak = np.where(band, 1.0, 0.2)
+    ids = f["id"].astype(np.int64)
+    x_beam = nx * dx
+    m, _ = powder_track.track_metrics(f, ids, peak, dx, x_beam, yc, x0=0.0, r_laser=30e-6)
+    # particles of the band sit at the lattice sites inside it: 12 columns, extent 12 dx
+    assert m["track_width_mean_um"] == pytest.approx(W * 1e6, rel=1e-12)
+    assert m["track_width_std_um"] == pytest.approx(0.0, abs=1e-9)
+    assert m["melt_depth_mean_um"] == pytest.approx(2 * dx * 1e6, rel=1e-12)
+    assert m["track_gaps"] == 0
+    assert m["slices"] == int(round((x_beam - 4 * 30e-6) / powder_track.BIN))
+    # all powder in the beam's swath (|y - yc| <= r_L = 6 dx) is inside the band
+    assert m["powder_melted_fraction_in_beam_swath"] == pytest.approx(1.0)
+    assert m["powder_melted_fraction"] == pytest.approx(12 / 32)
+    # a 30 um stretch not melted: three 10 um slices without melted substrate
+    cut = (f["x"] > 200e-6) & (f["x"] < 230e-6)
+    m2, _ = powder_track.track_metrics(f, ids, np.where(band & ~cut, 1.0, 0.0), dx, x_beam, yc,
+                                       x0=0.0, r_laser=30e-6)
+    assert m2["track_gaps"] == 3
+
+
+def test_peak_liquid_fraction(tmp_path):
+    """The melt record's peak is the largest f_L per particle over all frames."""
+    frames = [(0, [0.0, 0.1, 0.0]), (50, [0.7, 0.2, 0.0]), (100, [0.3, 0.1, 0.4])]
+    text = []
+    for step, fl in frames:
+        text += ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", "3",
+                 "ITEM: BOX BOUNDS pp pp pp", "0 1", "0 1", "0 1", "ITEM: ATOMS id f_hub[3]"]
+        text += [f"{i} {v}" for i, v in zip((3, 1, 2), fl)]    # unsorted ids
+    p = tmp_path / "m.dump"
+    p.write_text("\n".join(text) + "\n")
+    ids, peak, n0 = powder_track.peak_liquid_fraction(p)
+    assert list(ids) == [1, 2, 3] and n0 == 3
+    assert list(peak) == [0.2, 0.4, 0.7]
+
+
+@pytest.mark.mpi
+@pytest.mark.verification
+@pytest.mark.parametrize("resolution", ["ci", pytest.param("ci_range", marks=pytest.mark.slow)])
+def test_powder_track_coarse(tmp_path, resolution):
+    """The CI variants (dx = 10 um, uniform grains; 8 um, 17-25 um grains, slow tier) on 2 ranks: energy closes to 1 % of the laser energy,
+    no particle lost, powder melts, and the track is continuous along the scan."""
+    from lammps_slm import powder
+    if not powder.has_granular():
+        pytest.skip("this LAMMPS has no GRANULAR package (powder generation needs it)")
+    res = powder_track.run(resolution=resolution, np_ranks=2, outdir=tmp_path, plot=True)
+    m = res["metrics"]
+    assert m["t_end_s"] == pytest.approx(0.7e-3, rel=1e-9)
+    assert m["energy_residual_rel"] <= 0.01
+    assert m["lost_particles"] == 0
+    assert m["powder_melted_fraction"] > 0.0
+    assert m["slices"] > 0 and m["track_gaps"] == 0
+    for us in powder_track.SNAPSHOTS_US:
+        assert Path(res["files"][f"field_{us}us"]).stat().st_size > 10_000
