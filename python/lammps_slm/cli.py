@@ -1,7 +1,8 @@
-"""The 'slm' command: verify, bench, demo, run, plugin-path."""
+"""The 'slm' command: verify, bench, demo, run, powder, plugin-path."""
 
 import argparse
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -108,6 +109,62 @@ def cmd_run(a):
     return 0
 
 
+def _parse_sizes(text):
+    """'d1:w1,d2:w2,...' -> [(d1, w1), ...] (a bare 'd' has weight 1)."""
+    from .powder import PowderError
+    pairs = []
+    for item in text.split(","):
+        parts = item.strip().split(":")
+        try:
+            if len(parts) == 1:
+                pairs.append((float(parts[0]), 1.0))
+            elif len(parts) == 2:
+                pairs.append((float(parts[0]), float(parts[1])))
+            else:
+                raise ValueError
+        except ValueError:
+            raise PowderError("sizes", text, f"'{item}' is not DIAMETER:WEIGHT") from None
+    return pairs
+
+
+def cmd_powder(a):
+    """Pour, settle (DEM with LAMMPS GRANULAR), cut and fill a powder layer."""
+    from . import powder
+    try:
+        given = [o for o, v in (("--diameter", a.diameter), ("--range", a.range),
+                                ("--sizes", a.sizes)) if v is not None]
+        if len(given) != 1:
+            raise powder.PowderError("--diameter/--range/--sizes", " ".join(given) or "none",
+                                     "give exactly one size distribution")
+        spec = (a.diameter if a.diameter is not None else
+                tuple(a.range) if a.range is not None else _parse_sizes(a.sizes))
+        ok, why = powder.has_granular()
+        if not ok:
+            print(f"slm powder: {why}", file=sys.stderr)
+            return 1
+        layer = powder.generate(box=a.box, layer=a.layer, dx=a.dx, diameters=spec, seed=a.seed,
+                                substrate=a.substrate, law=a.law, density=a.density,
+                                edge=a.edge, headroom=a.headroom)
+    except powder.PowderError as err:
+        opt = err.option if err.option.startswith("-") else "--" + err.option.split()[0]
+        print(f"slm powder: {opt} {err.value}: {err.why}", file=sys.stderr)
+        return 2
+    layer.write_data(a.data)
+    print(f"{layer.n_grains} grains ({layer.report['n_poured']} poured), "
+          f"{layer.n_particles} particles ({layer.n_substrate} substrate, {layer.n_powder} powder)")
+    pf = layer.packing_fraction
+    print(f"packing fraction: layer {layer.layer_fraction:.4f} (0 <= z <= layer), "
+          + (f"window {pf:.4f}, " if pf is not None else "")
+          + f"settled bed {layer.report['bed_packing_fraction'] or float('nan'):.4f}")
+    print(f"largest DEM overlap {layer.overlap_max:.2e} of a diameter; "
+          f"DEM {layer.timings['dem_s']:.1f} s, total {layer.timings['total_s']:.1f} s")
+    print(f"data file {a.data}")
+    if a.json:
+        layer.write_json(a.json)
+        print(f"report {a.json}")
+    return 0
+
+
 def cmd_plugin_path(a):
     from . import plugin_path
     print(plugin_path())
@@ -150,6 +207,33 @@ def main(argv=None):
     r.add_argument("--var", action="append", default=[], metavar="NAME=VALUE")
     r.add_argument("--out")
     r.set_defaults(func=cmd_run)
+
+    w = sub.add_parser("powder", help="generate a settled powder layer (DEM) as an SPH data file",
+                       description="Pour grains onto the substrate plane with LAMMPS's GRANULAR "
+                       "package, settle them, keep those below the recoater (layer "
+                       "thickness) and fill them with SPH particles on the lattice of "
+                       "spacing dx (doc/powder.md). Lengths in m.")
+    # negative numbers in e-notation are values (so that '--diameter -25e-6' reaches the
+    # range check and its message instead of argparse's 'expected one argument')
+    w._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+    w.add_argument("--box", nargs=2, type=float, required=True, metavar=("LX", "LY"))
+    w.add_argument("--layer", type=float, required=True, help="layer thickness (m)")
+    w.add_argument("--dx", type=float, required=True, help="SPH lattice spacing (m)")
+    w.add_argument("--diameter", type=float, help="one grain size (m)")
+    w.add_argument("--range", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                   help="diameters in LOW..HIGH (uniform in diameter unless --law volume)")
+    w.add_argument("--law", default="diameter", help="of --range: diameter (default) or volume")
+    w.add_argument("--sizes", help="D1:W1,D2:W2,... diameters with weights by number")
+    w.add_argument("--seed", type=int, default=1)
+    w.add_argument("--substrate", type=float, default=0.0,
+                   help="depth of the substrate block below the powder (m; default 0: none)")
+    w.add_argument("--density", type=float, default=8020.0, help="kg/m^3 (default 8020)")
+    w.add_argument("--edge", default="periodic", help="periodic (default) or drop")
+    w.add_argument("--headroom", type=float, default=0.0,
+                   help="empty space above the layer in the box (m)")
+    w.add_argument("--data", default="powder.data", help="data file (default powder.data)")
+    w.add_argument("--json", help="JSON report")
+    w.set_defaults(func=cmd_powder)
 
     pp = sub.add_parser("plugin-path", help="print the path of slmplugin.so")
     pp.set_defaults(func=cmd_plugin_path)

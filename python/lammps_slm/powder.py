@@ -1,0 +1,711 @@
+"""Powder-layer generation: a seeded random layer of spherical grains, poured and settled
+onto the substrate plane with LAMMPS's GRANULAR package (DEM), cut by a recoater at the
+layer thickness, and filled with SPH particles on the substrate's cubic lattice.
+
+    from lammps_slm import powder
+    layer = powder.generate(box=(0.5e-3, 0.16e-3), layer=30e-6, dx=2.5e-6,
+                            diameters=(17e-6, 25e-6), seed=1, substrate=40e-6)
+    layer.write_data("powder.data"); layer.write_json("powder.json")
+    print(layer.packing_fraction, layer.n_grains)
+
+Everything is in SI metres except inside the DEM, which runs in units of the largest
+diameter (doc/powder.md gives every decision and its reason).
+"""
+
+import hashlib
+import json
+import math
+import time
+
+import numpy as np
+
+# Powder of SPEC 3.4 (paper Table 3.4)
+DENSITY = 8020.0
+
+
+class PowderError(ValueError):
+    """Bad input; ``option`` names the offending option (for the command line)."""
+
+    def __init__(self, option, value, why):
+        self.option, self.value, self.why = option, value, why
+        super().__init__(f"{option} = {value}: {why}")
+
+
+# --------------------------------------------------------------------------------------
+# size distributions
+
+class Sizes:
+    """A grain-size distribution by number (diameters in m)."""
+
+    kind = None
+
+    def sample(self, rng, n):
+        raise NotImplementedError
+
+    @property
+    def dmin(self):
+        raise NotImplementedError
+
+    @property
+    def dmax(self):
+        raise NotImplementedError
+
+    def mean_volume(self):
+        """Mean grain volume (pi/6 <d^3>), from the exact moments."""
+        raise NotImplementedError
+
+    def spec(self):
+        raise NotImplementedError
+
+
+class Single(Sizes):
+    kind = "single"
+
+    def __init__(self, d):
+        _positive("diameter", d)
+        self.d = float(d)
+
+    def sample(self, rng, n):
+        return np.full(n, self.d)
+
+    dmin = property(lambda self: self.d)
+    dmax = property(lambda self: self.d)
+
+    def mean_volume(self):
+        return math.pi / 6 * self.d ** 3
+
+    def spec(self):
+        return {"kind": "single", "diameter": self.d}
+
+
+class Range(Sizes):
+    """Diameters in [lo, hi]. law 'diameter': uniform in diameter (by number, the default);
+    law 'volume': every diameter interval holds the same powder volume (number density
+    proportional to d^-3), as a sieve fraction reported by mass would be read."""
+
+    kind = "range"
+    LAWS = ("diameter", "volume")
+
+    def __init__(self, lo, hi, law="diameter"):
+        _positive("range low", lo)
+        _positive("range high", hi)
+        if not hi > lo:
+            raise PowderError("range", f"{lo} {hi}", "the high diameter must exceed the low one")
+        if law not in self.LAWS:
+            raise PowderError("law", law, f"must be one of {', '.join(self.LAWS)}")
+        self.lo, self.hi, self.law = float(lo), float(hi), law
+
+    dmin = property(lambda self: self.lo)
+    dmax = property(lambda self: self.hi)
+
+    def ppf(self, u):
+        """Inverse cumulative distribution (by number)."""
+        u = np.asarray(u, dtype=float)
+        if self.law == "diameter":
+            return self.lo + u * (self.hi - self.lo)
+        # pdf ~ d^-3: F(d) = (lo^-2 - d^-2) / (lo^-2 - hi^-2)
+        a, b = self.lo ** -2, self.hi ** -2
+        return (a - u * (a - b)) ** -0.5
+
+    def sample(self, rng, n):
+        return self.ppf(rng.random(n))
+
+    def mean_volume(self):
+        lo, hi = self.lo, self.hi
+        if self.law == "diameter":
+            m3 = (hi ** 4 - lo ** 4) / (4 * (hi - lo))
+        else:
+            m3 = math.log(hi / lo) / (0.5 * (lo ** -2 - hi ** -2))
+        return math.pi / 6 * m3
+
+    def spec(self):
+        return {"kind": "range", "low": self.lo, "high": self.hi, "law": self.law}
+
+
+class Discrete(Sizes):
+    """A list of diameters with weights by number (normalised)."""
+
+    kind = "sizes"
+
+    def __init__(self, pairs):
+        pairs = list(pairs)
+        if not pairs:
+            raise PowderError("sizes", "[]", "give at least one diameter:weight pair")
+        d = np.array([float(p[0]) for p in pairs])
+        w = np.array([float(p[1]) for p in pairs])
+        for di in d:
+            _positive("sizes diameter", di)
+        if np.any(~np.isfinite(w)) or np.any(w < 0) or not w.sum() > 0:
+            raise PowderError("sizes", ",".join(f"{a}:{b}" for a, b in zip(d, w)),
+                              "weights must be >= 0, finite and not all zero")
+        if len(set(d.tolist())) != len(d):
+            raise PowderError("sizes", ",".join(f"{a}:{b}" for a, b in zip(d, w)),
+                              "a diameter is listed twice")
+        order = np.argsort(d)
+        self.d, self.w = d[order], w[order] / w.sum()
+
+    dmin = property(lambda self: float(self.d[self.w > 0].min()))
+    dmax = property(lambda self: float(self.d[self.w > 0].max()))
+
+    def sample(self, rng, n):
+        cdf = np.cumsum(self.w)
+        cdf[-1] = 1.0
+        idx = np.searchsorted(cdf, rng.random(n), side="right")
+        return self.d[np.minimum(idx, len(self.d) - 1)]
+
+    def mean_volume(self):
+        return math.pi / 6 * float(np.sum(self.w * self.d ** 3))
+
+    def spec(self):
+        return {"kind": "sizes", "diameters": self.d.tolist(), "weights": self.w.tolist()}
+
+
+def sizes(spec, law="diameter"):
+    """A Sizes from: a number (one size), a pair (lo, hi) (a range, law 'diameter' or
+    'volume'), a list of (diameter, weight) pairs, or a Sizes."""
+    if isinstance(spec, Sizes):
+        return spec
+    if isinstance(spec, (int, float, np.floating)):
+        return Single(spec)
+    spec = list(spec)
+    if len(spec) > 0 and all(isinstance(p, (tuple, list)) for p in spec):
+        return Discrete(spec)
+    if len(spec) == 2:
+        return Range(spec[0], spec[1], law)
+    raise PowderError("diameters", spec, "give a number, a (low, high) pair or a list of "
+                      "(diameter, weight) pairs")
+
+
+def _positive(option, v):
+    try:
+        ok = math.isfinite(float(v)) and float(v) > 0
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise PowderError(option, v, "must be a positive finite number")
+
+
+# --------------------------------------------------------------------------------------
+# geometry helpers
+
+def slab_volume(z, r, z0, z1):
+    """Exact volume of each sphere (centre height z, radius r) between the planes z0 < z1."""
+    z, r = np.asarray(z, float), np.asarray(r, float)
+
+    def F(u):                       # integral of pi (r^2 - u^2) du from 0 to u
+        u = np.clip(u, -r, r)
+        return np.pi * (r * r * u - u ** 3 / 3.0)
+    return F(z1 - z) - F(z0 - z)
+
+
+def solid_fraction(centres, diameters, area, z0, z1):
+    """Solid fraction of the slab z0 <= z <= z1 of a bed periodic in x and y (area Lx Ly):
+    the exact sphere-slab intersection volumes (overlaps between grains counted twice:
+    they are the DEM overlaps, reported separately)."""
+    if not z1 > z0:
+        return float("nan")
+    v = slab_volume(np.asarray(centres)[:, 2], 0.5 * np.asarray(diameters), z0, z1)
+    return float(v.sum() / (area * (z1 - z0)))
+
+
+def overlaps(centres, diameters, box):
+    """Largest overlap between grains (periodic in x, y), as a fraction of the pair's mean
+    diameter, and the number of overlapping pairs."""
+    from scipy.spatial import cKDTree
+    c = np.asarray(centres, float)
+    d = np.asarray(diameters, float)
+    if len(c) < 2:
+        return 0.0, 0
+    zs = c[:, 2] - c[:, 2].min()
+    pts = np.column_stack([np.mod(c[:, 0], box[0]), np.mod(c[:, 1], box[1]), zs])
+    tree = cKDTree(pts, boxsize=[box[0], box[1], zs.max() + 2 * d.max() + 1.0])
+    pairs = tree.query_pairs(d.max(), output_type="ndarray")
+    if len(pairs) == 0:
+        return 0.0, 0
+    i, j = pairs[:, 0], pairs[:, 1]
+    delta = pts[i] - pts[j]
+    delta[:, 0] -= box[0] * np.round(delta[:, 0] / box[0])
+    delta[:, 1] -= box[1] * np.round(delta[:, 1] / box[1])
+    dist = np.sqrt((delta ** 2).sum(1))
+    ov = (0.5 * (d[i] + d[j]) - dist) / (0.5 * (d[i] + d[j]))
+    return float(max(ov.max(), 0.0)), int((ov > 0).sum())
+
+
+def insert_random(rng, diameters, box, zlo, gap=0.02):
+    """Seeded random sequential addition of the grains (largest first) without overlap
+    (a clearance of gap diameters) in the column above zlo, periodic in x and y; the
+    column grows upwards as needed. Returns the centres (in the order of diameters)."""
+    d = np.asarray(diameters, float)
+    n = len(d)
+    order = np.argsort(-d, kind="stable")
+    lx, ly = box
+    area = lx * ly
+    # the column of an insertion solid fraction of about 0.3 (room for random placement)
+    vol = np.pi / 6 * np.sum(d ** 3)
+    height = vol / (0.3 * area) + d.max()
+    placed = np.empty((0, 3))
+    prad = np.empty(0)
+    out = np.empty((n, 3))
+    for k in order:
+        r = 0.5 * d[k]
+        for attempt in range(100000):
+            h = height + attempt * 1e-3 * d.max()      # slowly taller if crowded
+            p = np.array([rng.random() * lx, rng.random() * ly, zlo + r + rng.random() * (h - d[k])])
+            if len(placed):
+                dl = placed - p
+                dl[:, 0] -= lx * np.round(dl[:, 0] / lx)
+                dl[:, 1] -= ly * np.round(dl[:, 1] / ly)
+                if np.any((dl ** 2).sum(1) < ((prad + r) * (1 + gap)) ** 2):
+                    continue
+            break
+        else:
+            raise RuntimeError("random insertion failed")
+        out[k] = p
+        placed = np.vstack([placed, p])
+        prad = np.append(prad, r)
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# DEM pour and settle (LAMMPS GRANULAR, one rank)
+
+def has_granular():
+    """(True, '') if this LAMMPS has the GRANULAR package, else (False, reason)."""
+    try:
+        lmp = _plain_lammps()
+    except Exception as err:           # no LAMMPS at all
+        return False, f"LAMMPS not loadable: {err}"
+    try:
+        pk = lmp.installed_packages
+    finally:
+        lmp.close()
+    if "GRANULAR" not in pk:
+        return False, "this LAMMPS lacks the GRANULAR package (DEM pour and settle)"
+    return True, ""
+
+
+def _f(v):
+    """Exact text of a float (shortest repr round-trips)."""
+    return repr(float(v))
+
+
+def _plain_lammps():
+    from . import _lammps_class, preload_mpi
+    preload_mpi()
+    return _lammps_class()(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+
+
+# DEM parameters in the DEM's units: length = the largest diameter, grain density 1,
+# gravity 1 (time unit sqrt(d_max/g)).
+DEM = {
+    "youngs_modulus": 1e5,     # E / (rho g d_max): static overlap ~ (p/E)^(2/3) ~ 1e-3 d
+    "poisson": 0.3,
+    "restitution": 0.3,        # Tsuji damping for this coefficient of restitution
+    "friction": 0.5,           # Coulomb (Mindlin) sliding friction, grain-grain and wall
+    "rolling": 0.0,            # rolling-resistance coefficient (sds model; 0 = none)
+    "dt_factor": 8e-4,         # dt = dt_factor * d_min: 1/25 of the Hertz contact time at v = 6
+    "check_every": 2000,       # steps between kinetic-energy checks
+    "ke_tol": 1e-6,            # settled: KE per grain < ke_tol * m g d_max (rms speed ~1e-3)
+    "max_time": 400.0,         # give up (and say so) after this many time units
+}
+
+
+def settle(diameters, box, centres, dem=None, log=None):
+    """Pour and settle the grains (diameters, box and centres in any length unit; the
+    substrate plane is z = 0) with LAMMPS's GRANULAR package on one rank. Returns
+    (centres after settling, info dict)."""
+    par = dict(DEM)
+    par.update(dem or {})
+    d = np.asarray(diameters, float)
+    L = float(d.max())                                 # the DEM's length unit
+    ds, c = d / L, np.asarray(centres, float) / L
+    lx, ly = box[0] / L, box[1] / L
+    zhi = c[:, 2].max() + 2.0
+    lmp = _plain_lammps()
+    try:
+        if "GRANULAR" not in lmp.installed_packages:
+            raise RuntimeError("this LAMMPS lacks the GRANULAR package: no DEM pour")
+        E, nu, e, mu = (par["youngs_modulus"], par["poisson"], par["restitution"], par["friction"])
+        model = f"hertz/material {E} {e} {nu} tangential mindlin NULL 1.0 {mu} damping tsuji"
+        if par["rolling"] > 0:
+            model += f" rolling sds {0.5 * E} 0.0 {par['rolling']}"
+        dt = par["dt_factor"] * ds.min()
+        n = len(ds)
+        cmds = [
+            "units lj", "atom_style sphere", "dimension 3", "boundary p p f",
+            "atom_modify map array", "comm_modify vel yes", "newton off",
+            f"region box block 0 {_f(lx)} 0 {_f(ly)} {_f(-0.5)} {_f(zhi)}",
+            "create_box 1 box",
+            f"neighbor {_f(0.3 * ds.min())} bin", "neigh_modify every 1 delay 0 check yes",
+            "pair_style granular", f"pair_coeff * * {model}",
+            f"fix wall all wall/gran granular {model} zplane 0.0 NULL",
+            "fix grav all gravity 1.0 vector 0 0 -1", "fix nve all nve/sphere",
+            f"timestep {_f(dt)}", "thermo_modify lost error",
+        ]
+        for cmd in cmds:
+            lmp.command(cmd)
+        # grains one by one (ids 1..n in input order) at their seeded positions
+        for i in range(n):
+            lmp.command(f"create_atoms 1 single {_f(c[i, 0])} {_f(c[i, 1])} {_f(c[i, 2])} units box")
+            lmp.command(f"set atom {i + 1} diameter {_f(ds[i])} density 1.0")
+        lmp.command("run 0 post no")
+        mass = np.pi / 6 * ds ** 3
+        ke_ref = n * mass.mean() * 1.0 * 1.0                # n m g d_max
+        steps, t0, ke = 0, time.time(), float("inf")
+        history = []
+        while True:
+            lmp.command(f"run {par['check_every']} post no")
+            steps += par["check_every"]
+            v = lmp.numpy.extract_atom("v")[:n]
+            w = lmp.numpy.extract_atom("omega")[:n]
+            rm = lmp.numpy.extract_atom("rmass")[:n]
+            rad = lmp.numpy.extract_atom("radius")[:n]
+            ke = float(0.5 * np.sum(rm * (v ** 2).sum(1)) + 0.5 * np.sum(0.4 * rm * rad ** 2 * (w ** 2).sum(1)))
+            history.append(ke / ke_ref)
+            if ke / ke_ref < par["ke_tol"] or steps * dt > par["max_time"]:
+                break
+        ids = np.array(lmp.numpy.extract_atom("id")[:n], copy=True)
+        x = np.array(lmp.numpy.extract_atom("x")[:n], copy=True)
+        if lmp.get_natoms() != n:
+            raise RuntimeError("DEM lost grains")
+        out = np.empty((n, 3))
+        out[ids - 1] = x
+    finally:
+        lmp.close()
+    info = {"steps": steps, "time_units": steps * dt, "timestep": dt, "ke_history": history,
+            "ke_ratio": ke / ke_ref, "settled": ke / ke_ref < par["ke_tol"],
+            "wall_s": time.time() - t0, "parameters": par,
+            "units": "length = largest diameter, grain density 1, g = 1"}
+    info = {k: (float(v) if isinstance(v, (np.floating, float)) else
+                bool(v) if isinstance(v, np.bool_) else v) for k, v in info.items()}
+    return out * L, info
+
+
+# --------------------------------------------------------------------------------------
+# SPH filling on one global lattice
+
+def lattice_counts(box, dx, option="box"):
+    """Lattice cells per box side (the box is rounded to whole cells of dx)."""
+    out = []
+    for L in box:
+        n = int(round(L / dx))
+        if n < 1:
+            raise PowderError(option, f"{box[0]} {box[1]}", f"smaller than dx = {dx}")
+        out.append(n)
+    return tuple(out)
+
+
+def fill(centres, diameters, box, dx, layer, edge="periodic"):
+    """SPH particles of the grains on the global cubic lattice x = (i + 1/2) dx,
+    y = (j + 1/2) dx, z = (k + 1/2) dx (the substrate's lattice continued upwards).
+
+    edge 'periodic': the box is a window into a bed periodic in x and y (a grain across a
+    side face is cut there and continues at the opposite face); 'drop': grains across a
+    side face are left out. A lattice point inside several grains (their DEM overlap)
+    goes to the grain of the smallest |x - c| / r (then the lower grain index).
+    Returns (positions N x 3, grain index per particle, lattice indices N x 3), sorted by
+    grain, then k, j, i."""
+    c = np.asarray(centres, float)
+    r = 0.5 * np.asarray(diameters, float)
+    nx, ny = lattice_counts(box, dx)
+    lx, ly = nx * dx, ny * dx
+    nz = int(math.ceil(layer / dx))
+    flat, score, grain = [], [], []
+    for g in range(len(c)):
+        shifts = [(0.0, 0.0)]
+        if edge == "periodic":
+            sx = [0.0] + ([lx] if c[g, 0] - r[g] < 0 else []) + ([-lx] if c[g, 0] + r[g] > lx else [])
+            sy = [0.0] + ([ly] if c[g, 1] - r[g] < 0 else []) + ([-ly] if c[g, 1] + r[g] > ly else [])
+            shifts = [(a, b) for a in sx for b in sy]
+        for ax, by in shifts:
+            cx, cy, cz = c[g, 0] + ax, c[g, 1] + by, c[g, 2]
+            rng_ = []
+            for cc, n in ((cx, nx), (cy, ny), (cz, nz)):
+                lo = max(int(math.floor((cc - r[g]) / dx - 0.5)), 0)
+                hi = min(int(math.ceil((cc + r[g]) / dx - 0.5)), n - 1)
+                rng_.append(np.arange(lo, hi + 1))
+            if any(len(a) == 0 for a in rng_):
+                continue
+            K, J, I = np.meshgrid(rng_[2], rng_[1], rng_[0], indexing="ij")
+            px, py, pz = (I + 0.5) * dx - cx, (J + 0.5) * dx - cy, (K + 0.5) * dx - cz
+            q = (px * px + py * py + pz * pz) / (r[g] * r[g])
+            m = q <= 1.0
+            flat.append(((K[m] * ny + J[m]) * nx + I[m]).astype(np.int64))
+            score.append(q[m])
+            grain.append(np.full(int(m.sum()), g, dtype=np.int64))
+    if not flat:
+        return np.empty((0, 3)), np.empty(0, dtype=np.int64), np.empty((0, 3), dtype=np.int64)
+    flat, score, grain = np.concatenate(flat), np.concatenate(score), np.concatenate(grain)
+    order = np.lexsort((grain, score, flat))        # by point, then best score, then grain
+    flat, grain = flat[order], grain[order]
+    first = np.ones(len(flat), bool)
+    first[1:] = flat[1:] != flat[:-1]
+    flat, grain = flat[first], grain[first]
+    order = np.lexsort((flat, grain))               # by grain, then lattice order
+    flat, grain = flat[order], grain[order]
+    i = flat % nx
+    j = (flat // nx) % ny
+    k = flat // (nx * ny)
+    ijk = np.column_stack([i, j, k])
+    pos = (ijk + 0.5) * dx
+    return pos, grain, ijk
+
+
+def substrate_points(box, dx, depth_cells):
+    """The substrate block: lattice points below z = 0, sorted by k (downwards), j, i."""
+    nx, ny = lattice_counts(box, dx)
+    K, J, I = np.meshgrid(np.arange(depth_cells), np.arange(ny), np.arange(nx), indexing="ij")
+    ijk = np.column_stack([I.ravel(), J.ravel(), -1 - K.ravel()])
+    return (ijk + 0.5) * dx
+
+
+def min_spacing(positions, box=None):
+    """Smallest distance between two particles (periodic in x and y when box is given)."""
+    from scipy.spatial import cKDTree
+    p = np.asarray(positions, float)
+    if len(p) < 2:
+        return float("inf")
+    if box is not None:
+        q = p.copy()
+        q[:, 0] = np.mod(q[:, 0], box[0])
+        q[:, 1] = np.mod(q[:, 1], box[1])
+        q[:, 2] -= q[:, 2].min()
+        tree = cKDTree(q, boxsize=[box[0], box[1], q[:, 2].max() * 2 + 1.0])
+    else:
+        q = p
+        tree = cKDTree(q)
+    dist, _ = tree.query(q, k=2)
+    return float(dist[:, 1].min())
+
+
+# --------------------------------------------------------------------------------------
+# the layer
+
+class PowderLayer:
+    """A generated powder layer (SI units). Attributes:
+
+    centres, diameters   kept grains (after the recoater cut), grain index g = 0..n-1
+    positions, types     SPH particles (type 1 substrate, 2 powder), in id order
+    grain_of             grain index per particle (-1 for the substrate)
+    packing_fraction     solid fraction of the kept grains in d_max <= z <= layer - d_max
+                         (None when the layer is thinner than 3 d_max)
+    layer_fraction       solid fraction of the kept grains in 0 <= z <= layer
+    n_grains, n_particles, n_substrate, n_powder
+    bed_centres, bed_diameters  every poured grain after settling
+    report               the JSON report (dict)
+    """
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+    def data_text(self):
+        """The LAMMPS data file (atom_style sph: id type rho esph cv x y z), byte-exact."""
+        lx, ly = self.box
+        zlo = -self.substrate_depth
+        zhi = self.layer + self.headroom
+        m = self.density * self.dx ** 3
+        head = [
+            f"LAMMPS data file: USER-SLM powder layer (lammps_slm.powder), seed {self.seed}, "
+            f"{self.n_grains} grains, dx {_g(self.dx)}",
+            "",
+            f"{self.n_particles} atoms",
+            "2 atom types",
+            "",
+            f"0 {_g(lx)} xlo xhi",
+            f"0 {_g(ly)} ylo yhi",
+            f"{_g(zlo)} {_g(zhi)} zlo zhi",
+            "",
+            "Masses",
+            "",
+            f"1 {_g(m)}",
+            f"2 {_g(m)}",
+            "",
+            "Atoms # sph",
+            "",
+        ]
+        p = self.positions
+        rho = _g(self.density)
+        rows = [f"{i + 1} {t} {rho} 0 0 {_g(a)} {_g(b)} {_g(c)}"
+                for i, (t, a, b, c) in enumerate(zip(self.types.tolist(), p[:, 0].tolist(),
+                                                    p[:, 1].tolist(), p[:, 2].tolist()))]
+        return "\n".join(head + rows) + "\n"
+
+    def write_data(self, path):
+        text = self.data_text()
+        with open(path, "w", newline="\n") as f:
+            f.write(text)
+        self.report["data_sha256"] = hashlib.sha256(text.encode()).hexdigest()
+        return path
+
+    def write_json(self, path):
+        with open(path, "w", newline="\n") as f:
+            json.dump(self.report, f, indent=1, sort_keys=True)
+            f.write("\n")
+        return path
+
+
+def _g(v):
+    """Fixed formatting of a coordinate or value (12 significant digits)."""
+    return "%.12g" % v
+
+
+def _check_number(option, v, minimum=None, positive=False, integer=False):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise PowderError(option, v, "not a number") from None
+    if not math.isfinite(x):
+        raise PowderError(option, v, "must be finite")
+    if positive and not x > 0:
+        raise PowderError(option, v, "must be positive")
+    if minimum is not None and x < minimum:
+        raise PowderError(option, v, f"must be >= {minimum}")
+    if integer and x != int(x):
+        raise PowderError(option, v, "must be an integer")
+    return x
+
+
+MAX_GRAINS = 50000
+
+
+def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
+             density=DENSITY, edge="periodic", overfill=2.5, headroom=0.0, dem=None):
+    """Pour, settle, cut and fill a powder layer; returns a PowderLayer (SI metres).
+
+    box        (lx, ly) of the substrate's top face; rounded to whole lattice cells
+    layer      layer thickness: the recoater keeps the grains whose top is at or below it
+    dx         SPH lattice spacing (<= half the smallest diameter)
+    diameters  a diameter (one size), (low, high) (a range), or [(d, weight), ...]
+    seed       seed of numpy's default_rng (grain sizes and pour positions)
+    substrate  depth of the substrate block below z = 0 (0: powder particles only)
+    law        of a range: 'diameter' (uniform in diameter) or 'volume'
+    edge       'periodic' (grains across a side face cut there and continued at the
+               opposite face) or 'drop' (such grains left out)
+    overfill   the poured bed reaches about layer + overfill * d_max before the cut
+    headroom   empty space above the layer in the data file's box
+    dem        overrides of the DEM parameters (powder.DEM)
+    """
+    t_start = time.time()
+    try:
+        lx, ly = (float(b) for b in box)
+    except (TypeError, ValueError):
+        raise PowderError("box", box, "give two side lengths lx ly") from None
+    for v in (lx, ly):
+        _check_number("box", v, positive=True)
+    layer = _check_number("layer", layer, positive=True)
+    dx = _check_number("dx", dx, positive=True)
+    seed = int(_check_number("seed", seed, minimum=0, integer=True))
+    substrate = _check_number("substrate", substrate, minimum=0.0)
+    density = _check_number("density", density, positive=True)
+    overfill = _check_number("overfill", overfill, minimum=1.0)
+    headroom = _check_number("headroom", headroom, minimum=0.0)
+    if edge not in ("periodic", "drop"):
+        raise PowderError("edge", edge, "must be 'periodic' or 'drop'")
+    S = sizes(diameters, law)
+    if dx > 0.5 * S.dmin:
+        raise PowderError("dx", dx, f"must not exceed half the smallest diameter "
+                          f"({_g(0.5 * S.dmin)}): a grain needs at least 2 particles across")
+    if layer < S.dmin:
+        raise PowderError("layer", layer, f"thinner than the smallest grain ({_g(S.dmin)}): "
+                          "no grain fits under the recoater")
+    if min(lx, ly) < 2 * S.dmax:
+        raise PowderError("box", f"{lx} {ly}", f"each side must be at least two largest "
+                          f"diameters ({_g(2 * S.dmax)})")
+    nx, ny = lattice_counts((lx, ly), dx)
+    box = (nx * dx, ny * dx)
+    nsub = int(round(substrate / dx))
+    if substrate > 0 and nsub < 1:
+        raise PowderError("substrate", substrate, f"must be 0 or at least dx ({_g(dx)})")
+    area = box[0] * box[1]
+    # enough grains for a bed of height layer + overfill d_max at a solid fraction of 0.62
+    # (above random close packing's 0.64 is not reached by a pour: the bed overshoots)
+    height = layer + overfill * S.dmax
+    n = int(math.ceil(0.62 * area * height / S.mean_volume()))
+    if n > MAX_GRAINS:
+        raise PowderError("box", f"{lx} {ly}", f"needs {n} grains for the pour (more than "
+                          f"{MAX_GRAINS}): use a smaller box or a thinner layer")
+    rng = np.random.default_rng(seed)
+    d_all = S.sample(rng, n)
+    c0 = insert_random(rng, d_all, box, zlo=0.0)
+    t_dem = time.time()
+    c_all, dem_info = settle(d_all, box, c0, dem)
+    t_dem = time.time() - t_dem
+    c_all[:, 0] = np.mod(c_all[:, 0], box[0])
+    c_all[:, 1] = np.mod(c_all[:, 1], box[1])
+    ov_max, ov_pairs = overlaps(c_all, d_all, box)
+    wall_ov = float(max(0.0, np.max((0.5 * d_all - c_all[:, 2]) / d_all)))
+    # the bed's surface: highest grain top in each column of d_max x d_max
+    top_all = c_all[:, 2] + 0.5 * d_all
+    mx, my = max(1, int(box[0] // S.dmax)), max(1, int(box[1] // S.dmax))
+    cell = (np.minimum((c_all[:, 0] / box[0] * mx).astype(int), mx - 1) * my
+            + np.minimum((c_all[:, 1] / box[1] * my).astype(int), my - 1))
+    surf = np.zeros(mx * my)
+    np.maximum.at(surf, cell, top_all)
+    # the recoater: keep the grains whose top is at or below the blade (z = layer)
+    keep = top_all <= layer * (1 + 1e-12)
+    dropped_edge = 0
+    if edge == "drop":
+        inside = ((c_all[:, 0] - 0.5 * d_all >= 0) & (c_all[:, 0] + 0.5 * d_all <= box[0])
+                  & (c_all[:, 1] - 0.5 * d_all >= 0) & (c_all[:, 1] + 0.5 * d_all <= box[1]))
+        dropped_edge = int((keep & ~inside).sum())
+        keep &= inside
+    kc, kd = c_all[keep], d_all[keep]
+    order = np.lexsort((kc[:, 0], kc[:, 1], kc[:, 2]))       # grains by height, then y, x
+    kc, kd = kc[order], kd[order]
+    t_fill = time.time()
+    ppos, pgrain, _ = fill(kc, kd, box, dx, layer, edge)
+    spos = substrate_points(box, dx, nsub)
+    t_fill = time.time() - t_fill
+    positions = np.vstack([spos, ppos]) if len(spos) else ppos
+    types = np.concatenate([np.ones(len(spos), np.int64), np.full(len(ppos), 2, np.int64)])
+    grain_of = np.concatenate([np.full(len(spos), -1, np.int64), pgrain])
+    counts = np.bincount(pgrain, minlength=len(kc)) if len(pgrain) else np.zeros(len(kc), int)
+    first = len(spos) + 1 + np.concatenate([[0], np.cumsum(counts)[:-1]]) if len(kc) else []
+    win = (S.dmax, layer - S.dmax)
+    packing = solid_fraction(kc, kd, area, *win) if layer >= 3 * S.dmax else None
+    bed_window = (S.dmax, float(surf.min()) - S.dmax)
+    bed_packing = (solid_fraction(c_all, d_all, area, *bed_window)
+                   if bed_window[1] - bed_window[0] >= S.dmax else None)
+    layer_fraction = solid_fraction(kc, kd, area, 0.0, layer)
+    grains = [{"grain": g, "x": float(kc[g, 0]), "y": float(kc[g, 1]), "z": float(kc[g, 2]),
+               "diameter": float(kd[g]), "first_id": int(first[g]), "particles": int(counts[g]),
+               "volume_ratio": float(counts[g] * dx ** 3 / (np.pi / 6 * kd[g] ** 3))}
+              for g in range(len(kc))]
+    dem_report = {k: v for k, v in dem_info.items() if k != "wall_s"}
+    report = {
+        "generator": "lammps_slm.powder",
+        "input": {"box": [lx, ly], "layer": layer, "dx": dx, "sizes": S.spec(), "seed": seed,
+                  "substrate": substrate, "density": density, "edge": edge,
+                  "overfill": overfill, "headroom": headroom},
+        "box": {"x": [0.0, box[0]], "y": [0.0, box[1]],
+                "z": [-nsub * dx, layer + headroom], "lattice": [nx, ny]},
+        "substrate_depth": nsub * dx,
+        "types": {"1": "substrate", "2": "powder"},
+        "mass": density * dx ** 3,
+        "n_particles": int(len(positions)), "n_substrate": int(len(spos)),
+        "n_powder": int(len(ppos)), "n_grains": int(len(kc)),
+        "n_poured": int(n), "n_dropped_at_edge": dropped_edge,
+        "packing_fraction": packing,
+        "packing_window": [win[0], win[1]] if packing is not None else None,
+        "layer_fraction": layer_fraction,
+        "sph_layer_fraction": float(len(ppos) * dx ** 3 / (area * layer)),
+        "bed_packing_fraction": bed_packing,
+        "bed_window": list(bed_window) if bed_packing is not None else None,
+        "bed_surface_min": float(surf.min()), "bed_surface_mean": float(surf.mean()),
+        "layer_filled": bool(surf.min() >= layer),
+        "overlap_max": ov_max, "overlap_pairs": ov_pairs, "wall_overlap_max": wall_ov,
+        "dem": dem_report,
+        "particle_grain": "ids first_id .. first_id + particles - 1 of each grain; "
+                          "the substrate is ids 1 .. n_substrate",
+        "grains": grains,
+    }
+    return PowderLayer(
+        box=box, layer=layer, dx=dx, seed=seed, density=density, headroom=headroom,
+        substrate_depth=nsub * dx, sizes=S, edge=edge,
+        centres=kc, diameters=kd, positions=positions, types=types, grain_of=grain_of,
+        packing_fraction=packing, layer_fraction=layer_fraction, bed_packing_fraction=bed_packing,
+        n_grains=int(len(kc)), n_particles=int(len(positions)), n_substrate=int(len(spos)),
+        n_powder=int(len(ppos)), bed_centres=c_all, bed_diameters=d_all,
+        overlap_max=ov_max, report=report,
+        timings={"dem_s": t_dem, "fill_s": t_fill, "total_s": time.time() - t_start,
+                 "dem_steps": dem_info["steps"]})
