@@ -115,7 +115,7 @@ class Range(Sizes):
         if self.law == "diameter":
             m3 = (hi ** 4 - lo ** 4) / (4 * (hi - lo))
         else:
-            m3 = math.log(hi / lo) / (0.5 * (lo ** -2 - hi ** -2))
+            m3 = (hi - lo) / (0.5 * (lo ** -2 - hi ** -2))      # pdf d^-3 / C
         return math.pi / 6 * m3
 
     def spec(self):
@@ -611,14 +611,10 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
     if min(lx, ly) < 2 * S.dmax:
         raise PowderError("box", f"{lx} {ly}", f"each side must be at least two largest "
                           f"diameters ({_g(2 * S.dmax)})")
-    nx, ny = lattice_counts((lx, ly), dx)
-    box = (nx * dx, ny * dx)
-    nsub = int(round(substrate / dx))
-    if substrate > 0 and nsub < 1:
-        raise PowderError("substrate", substrate, f"must be 0 or at least dx ({_g(dx)})")
+    box, nsub = _lattice_box((lx, ly), dx, substrate)
     area = box[0] * box[1]
     # enough grains for a bed of height layer + overfill d_max at a solid fraction of 0.62
-    # (above random close packing's 0.64 is not reached by a pour: the bed overshoots)
+    # (a pour settles at about 0.59: the bed's surface ends above layer + 2 d_max)
     height = layer + overfill * S.dmax
     n = int(math.ceil(0.62 * area * height / S.mean_volume()))
     if n > MAX_GRAINS:
@@ -630,13 +626,47 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
     t_dem = time.time()
     c_all, dem_info = settle(d_all, box, c0, dem)
     t_dem = time.time() - t_dem
+    return build(c_all, d_all, box, layer, dx, seed=seed, substrate=substrate, density=density,
+                 edge=edge, headroom=headroom, sizes_spec=S, dem_info=dem_info,
+                 input_extra={"box_requested": [lx, ly], "overfill": overfill, "law": law},
+                 timings={"dem_s": t_dem, "start": t_start})
+
+
+def _lattice_box(box, dx, substrate):
+    nx, ny = lattice_counts(box, dx)
+    nsub = int(round(substrate / dx))
+    if substrate > 0 and nsub < 1:
+        raise PowderError("substrate", substrate, f"must be 0 or at least dx ({_g(dx)})")
+    return (nx * dx, ny * dx), nsub
+
+
+def build(centres, diameters, box, layer, dx, seed=None, substrate=0.0, density=DENSITY,
+          edge="periodic", headroom=0.0, sizes_spec=None, dem_info=None, input_extra=None,
+          timings=None):
+    """The layer from a settled bed (centres, diameters in m, the substrate plane z = 0,
+    periodic in x and y): the recoater cut at z = layer (grains whose top is at or below
+    it are kept), the SPH filling, the substrate block, the metrics and the report.
+    generate() calls it after the DEM; a test or a user may call it with any bed."""
+    timings = dict(timings or {})
+    t_start = timings.pop("start", time.time())
+    c_all = np.array(centres, float)
+    d_all = np.asarray(diameters, float)
+    for L in box:
+        if abs(L / dx - round(L / dx)) > 1e-9 * (L / dx):
+            raise PowderError("box", f"{box[0]} {box[1]}", f"build() needs whole cells of "
+                              f"dx = {dx} (generate() rounds the box)")
+    box, nsub = _lattice_box(box, dx, substrate)
+    area = box[0] * box[1]
+    dmax = float(sizes_spec.dmax if sizes_spec is not None else d_all.max())
+    dem_info = dem_info or {}
+    S = sizes_spec
     c_all[:, 0] = np.mod(c_all[:, 0], box[0])
     c_all[:, 1] = np.mod(c_all[:, 1], box[1])
     ov_max, ov_pairs = overlaps(c_all, d_all, box)
     wall_ov = float(max(0.0, np.max((0.5 * d_all - c_all[:, 2]) / d_all)))
     # the bed's surface: highest grain top in each column of d_max x d_max
     top_all = c_all[:, 2] + 0.5 * d_all
-    mx, my = max(1, int(box[0] // S.dmax)), max(1, int(box[1] // S.dmax))
+    mx, my = max(1, int(box[0] // dmax)), max(1, int(box[1] // dmax))
     cell = (np.minimum((c_all[:, 0] / box[0] * mx).astype(int), mx - 1) * my
             + np.minimum((c_all[:, 1] / box[1] * my).astype(int), my - 1))
     surf = np.zeros(mx * my)
@@ -661,11 +691,11 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
     grain_of = np.concatenate([np.full(len(spos), -1, np.int64), pgrain])
     counts = np.bincount(pgrain, minlength=len(kc)) if len(pgrain) else np.zeros(len(kc), int)
     first = len(spos) + 1 + np.concatenate([[0], np.cumsum(counts)[:-1]]) if len(kc) else []
-    win = (S.dmax, layer - S.dmax)
-    packing = solid_fraction(kc, kd, area, *win) if layer >= 3 * S.dmax else None
-    bed_window = (S.dmax, float(surf.min()) - S.dmax)
+    win = (dmax, layer - dmax)
+    packing = solid_fraction(kc, kd, area, *win) if layer >= 3 * dmax else None
+    bed_window = (dmax, float(surf.min()) - dmax)
     bed_packing = (solid_fraction(c_all, d_all, area, *bed_window)
-                   if bed_window[1] - bed_window[0] >= S.dmax else None)
+                   if bed_window[1] - bed_window[0] >= dmax else None)
     layer_fraction = solid_fraction(kc, kd, area, 0.0, layer)
     grains = [{"grain": g, "x": float(kc[g, 0]), "y": float(kc[g, 1]), "z": float(kc[g, 2]),
                "diameter": float(kd[g]), "first_id": int(first[g]), "particles": int(counts[g]),
@@ -674,17 +704,19 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
     dem_report = {k: v for k, v in dem_info.items() if k != "wall_s"}
     report = {
         "generator": "lammps_slm.powder",
-        "input": {"box": [lx, ly], "layer": layer, "dx": dx, "sizes": S.spec(), "seed": seed,
-                  "substrate": substrate, "density": density, "edge": edge,
-                  "overfill": overfill, "headroom": headroom},
+        "input": dict({"box": [float(b) for b in box], "layer": layer, "dx": dx,
+                       "sizes": S.spec() if S is not None else None, "seed": seed,
+                       "substrate": substrate, "density": density, "edge": edge,
+                       "headroom": headroom}, **(input_extra or {})),
         "box": {"x": [0.0, box[0]], "y": [0.0, box[1]],
-                "z": [-nsub * dx, layer + headroom], "lattice": [nx, ny]},
+                "z": [-nsub * dx, layer + headroom],
+                "lattice": [int(round(box[0] / dx)), int(round(box[1] / dx))]},
         "substrate_depth": nsub * dx,
         "types": {"1": "substrate", "2": "powder"},
         "mass": density * dx ** 3,
         "n_particles": int(len(positions)), "n_substrate": int(len(spos)),
         "n_powder": int(len(ppos)), "n_grains": int(len(kc)),
-        "n_poured": int(n), "n_dropped_at_edge": dropped_edge,
+        "n_poured": int(len(d_all)), "n_dropped_at_edge": dropped_edge,
         "packing_fraction": packing,
         "packing_window": [win[0], win[1]] if packing is not None else None,
         "layer_fraction": layer_fraction,
@@ -707,5 +739,5 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
         n_grains=int(len(kc)), n_particles=int(len(positions)), n_substrate=int(len(spos)),
         n_powder=int(len(ppos)), bed_centres=c_all, bed_diameters=d_all,
         overlap_max=ov_max, report=report,
-        timings={"dem_s": t_dem, "fill_s": t_fill, "total_s": time.time() - t_start,
-                 "dem_steps": dem_info["steps"]})
+        timings=dict(timings, fill_s=t_fill, total_s=time.time() - t_start,
+                     dem_steps=dem_info.get("steps")))
