@@ -324,12 +324,17 @@ def test_deep_bed_sizes_match_distribution(beds, name, spec):
 @needs_granular
 def test_same_seed_same_bytes(tmp_path):
     """The same seed gives the same data file and report, byte for byte (sha256); another
-    seed another layer."""
-    kw = dict(box=(150e-6, 100e-6), layer=30e-6, dx=5e-6, diameters=RANGE, substrate=10e-6)
-    files = []
-    for k, seed in enumerate([7, 7, 8]):
-        L = powder.generate(seed=seed, **kw)
+    seed another layer; the same seed at another dx the same grains (a resolution study
+    fills the same powder)."""
+    kw = dict(box=(150e-6, 100e-6), layer=30e-6, diameters=RANGE, substrate=10e-6)
+    files, layers = [], []
+    for k, (seed, dx) in enumerate([(7, 5e-6), (7, 5e-6), (8, 5e-6), (7, 2.5e-6)]):
+        L = powder.generate(seed=seed, dx=dx, **kw)
+        layers.append(L)
         files.append((L.write_data(tmp_path / f"{k}.data"), L.write_json(tmp_path / f"{k}.json")))
+    assert np.array_equal(layers[0].centres, layers[3].centres)
+    assert np.array_equal(layers[0].diameters, layers[3].diameters)
+    assert layers[3].n_powder > 6 * layers[0].n_powder
     assert sha(files[0][0]) == sha(files[1][0])
     assert sha(files[0][1]) == sha(files[1][1])
     assert sha(files[0][0]) != sha(files[2][0])

@@ -149,13 +149,17 @@ def cmd_powder(a):
         opt = err.option if err.option.startswith("-") else "--" + err.option.split()[0]
         print(f"slm powder: {opt} {err.value}: {err.why}", file=sys.stderr)
         return 2
+    except RuntimeError as err:
+        print(f"slm powder: {err}", file=sys.stderr)
+        return 1
     layer.write_data(a.data)
     print(f"{layer.n_grains} grains ({layer.report['n_poured']} poured), "
           f"{layer.n_particles} particles ({layer.n_substrate} substrate, {layer.n_powder} powder)")
-    pf = layer.packing_fraction
+    pf, bp = layer.packing_fraction, layer.report["bed_packing_fraction"]
     print(f"packing fraction: layer {layer.layer_fraction:.4f} (0 <= z <= layer), "
           + (f"window {pf:.4f}, " if pf is not None else "")
-          + f"settled bed {layer.report['bed_packing_fraction'] or float('nan'):.4f}")
+          + ("settled bed " + (f"{bp:.4f}" if bp is not None else
+                                 "n/a (bed shallower than 3 diameters)")))
     print(f"largest DEM overlap {layer.overlap_max:.2e} of a diameter; "
           f"DEM {layer.timings['dem_s']:.1f} s, total {layer.timings['total_s']:.1f} s")
     print(f"data file {a.data}")

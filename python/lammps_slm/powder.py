@@ -408,7 +408,7 @@ def fill(centres, diameters, box, dx, layer, edge="periodic"):
     c = np.asarray(centres, float)
     r = 0.5 * np.asarray(diameters, float)
     nx, ny = lattice_counts(box, dx)
-    lx, ly = nx * dx, ny * dx
+    lx, ly = float(box[0]), float(box[1])          # whole cells of dx (build() checks)
     nz = int(math.ceil(layer / dx))
     flat, score, grain = [], [], []
     for g in range(len(c)):
@@ -633,11 +633,16 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
 
 
 def _lattice_box(box, dx, substrate):
+    """The box rounded to whole cells of dx; a side that already is a whole number of cells
+    (to 1e-9) is kept as given, so that the same seed pours the same grains at every dx
+    (nx * dx may differ from the side in the last bit, and the DEM amplifies that)."""
     nx, ny = lattice_counts(box, dx)
+    sides = tuple(float(L) if abs(L / dx - n) <= 1e-9 * n else n * dx
+                  for L, n in zip(box, (nx, ny)))
     nsub = int(round(substrate / dx))
     if substrate > 0 and nsub < 1:
         raise PowderError("substrate", substrate, f"must be 0 or at least dx ({_g(dx)})")
-    return (nx * dx, ny * dx), nsub
+    return sides, nsub
 
 
 def build(centres, diameters, box, layer, dx, seed=None, substrate=0.0, density=DENSITY,
