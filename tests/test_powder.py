@@ -343,17 +343,29 @@ def test_same_seed_same_bytes(tmp_path):
     assert [g["x"] for g in r0["grains"]] != [g["x"] for g in r2["grains"]]
 
 
-def doc_example():
+def doc_blocks():
     text = (REPO / "doc" / "powder.md").read_text()
     sh = re.search(r"^```sh\n(slm powder .*?)^```", text, re.S | re.M).group(1)
     deck = re.search(r"^```lammps powder\n(.*?)^```", text, re.S | re.M).group(1)
-    return shlex.split(sh.replace("\\\n", " "))[1:], deck
+    py = re.search(r"^```python\n(.*?)^```", text, re.S | re.M).group(1)
+    bad = re.search(r"^```text\n\$ (slm powder .*?)\n(.*?)^```", text, re.S | re.M)
+    return (shlex.split(sh.replace("\\\n", " "))[1:], deck, py,
+            shlex.split(bad.group(1))[1:], bad.group(2))
+
+
+def test_doc_bad_input_example(tmp_path, monkeypatch, capsys):
+    """doc/powder.md's bad-input example prints what the page says, exit code 2."""
+    _, _, _, argv, message = doc_blocks()
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(argv) == 2
+    assert capsys.readouterr().err == message
 
 
 @needs_granular
 def test_doc_example_runs(tmp_path, monkeypatch, capsys):
-    """doc/powder.md: the 'slm powder' command, then its deck reads the data file."""
-    argv, deck = doc_example()
+    """doc/powder.md: the 'slm powder' command, its deck reading the data file, and the
+    Python example, which writes the same bytes as the command."""
+    argv, deck, py, _, _ = doc_blocks()
     monkeypatch.chdir(tmp_path)
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
@@ -367,6 +379,9 @@ def test_doc_example_runs(tmp_path, monkeypatch, capsys):
         assert lmp.extract_global("ntimestep") > 0
     finally:
         lmp.close()
+    exec(compile(py, "doc/powder.md", "exec"), {})
+    assert sha("api.data") == sha("powder.data")
+    assert sha("api.json") == sha("powder.json")
 
 
 def _commands(block):

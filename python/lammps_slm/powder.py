@@ -250,7 +250,8 @@ def insert_random(rng, diameters, box, zlo, gap=0.02):
         r = 0.5 * d[k]
         for attempt in range(100000):
             h = height + attempt * 1e-3 * d.max()      # slowly taller if crowded
-            p = np.array([rng.random() * lx, rng.random() * ly, zlo + r + rng.random() * (h - d[k])])
+            px, py = rng.random() * lx, rng.random() * ly          # this order: x, y, z
+            p = np.array([px, py, zlo + r + rng.random() * (h - d[k])])
             if len(placed):
                 dl = placed - p
                 dl[:, 0] -= lx * np.round(dl[:, 0] / lx)
@@ -346,7 +347,8 @@ def settle(diameters, box, centres, dem=None, log=None):
             lmp.command(cmd)
         # grains one by one (ids 1..n in input order) at their seeded positions
         for i in range(n):
-            lmp.command(f"create_atoms 1 single {_f(c[i, 0])} {_f(c[i, 1])} {_f(c[i, 2])} units box")
+            lmp.command(f"create_atoms 1 single {_f(c[i, 0])} {_f(c[i, 1])} {_f(c[i, 2])} "
+                        "units box")
             lmp.command(f"set atom {i + 1} diameter {_f(ds[i])} density 1.0")
         lmp.command("run 0 post no")
         mass = np.pi / 6 * ds ** 3
@@ -360,7 +362,8 @@ def settle(diameters, box, centres, dem=None, log=None):
             w = lmp.numpy.extract_atom("omega")[:n]
             rm = lmp.numpy.extract_atom("rmass")[:n]
             rad = lmp.numpy.extract_atom("radius")[:n]
-            ke = float(0.5 * np.sum(rm * (v ** 2).sum(1)) + 0.5 * np.sum(0.4 * rm * rad ** 2 * (w ** 2).sum(1)))
+            ke = float(0.5 * np.sum(rm * (v ** 2).sum(1))
+                       + 0.5 * np.sum(0.4 * rm * rad ** 2 * (w ** 2).sum(1)))    # + rotation
             history.append(ke / ke_ref)
             if ke / ke_ref < par["ke_tol"] or steps * dt > par["max_time"]:
                 break
@@ -414,8 +417,10 @@ def fill(centres, diameters, box, dx, layer, edge="periodic"):
     for g in range(len(c)):
         shifts = [(0.0, 0.0)]
         if edge == "periodic":
-            sx = [0.0] + ([lx] if c[g, 0] - r[g] < 0 else []) + ([-lx] if c[g, 0] + r[g] > lx else [])
-            sy = [0.0] + ([ly] if c[g, 1] - r[g] < 0 else []) + ([-ly] if c[g, 1] + r[g] > ly else [])
+            sx = [0.0] + ([lx] if c[g, 0] - r[g] < 0 else []) \
+                + ([-lx] if c[g, 0] + r[g] > lx else [])
+            sy = [0.0] + ([ly] if c[g, 1] - r[g] < 0 else []) \
+                + ([-ly] if c[g, 1] + r[g] > ly else [])
             shifts = [(a, b) for a in sx for b in sy]
         for ax, by in shifts:
             cx, cy, cz = c[g, 0] + ax, c[g, 1] + by, c[g, 2]
