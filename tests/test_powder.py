@@ -174,11 +174,13 @@ def read_back(lmp, path, layer):
     for cmd in ["units si", "atom_style sph", "boundary p p f", "atom_modify map array",
                 f"read_data {path}", f"neighbor {0.1 * layer.dx} bin",
                 f"fix hub all slm h {1.5 * layer.dx} temperature 298 material 1*2 {powder_mat}",
-                "pair_style slm/conduction", "pair_coeff * *", "timestep 1e-9", "run 1"]:
+                "pair_style slm/conduction", "pair_coeff * *", "timestep 1e-9", "run 1",
+                "group t1 type 1", "group t2 type 2",
+                "variable m1 equal mass(t1)/count(t1)", "variable m2 equal mass(t2)/count(t2)"]:
         lmp.command(cmd)
     n = lmp.get_natoms()
     types = np.array(lmp.numpy.extract_atom("type")[:n])
-    mass = np.array(lmp.numpy.extract_atom("mass")[1:3])
+    mass = np.array([lmp.extract_variable("m1"), lmp.extract_variable("m2")])
     x = np.array(lmp.numpy.extract_atom("x")[:n])
     return n, types, mass, x
 
@@ -249,10 +251,10 @@ def test_cli_argparse_errors_exit_2(capsys):
 # ------------------------------------------------------------------ DEM (GRANULAR)
 
 def deep(spec, seed):
-    """A settled deep bed: 6 x 6 largest diameters, the layer 8 largest diameters thick
+    """A settled deep bed: 5 x 5 largest diameters, the layer 8 largest diameters thick
     (the window d_max .. layer - d_max holds 6 diameters), dx = d_max / 5."""
     dm = powder.sizes(spec).dmax
-    return powder.generate(box=(6 * dm, 6 * dm), layer=8 * dm, dx=dm / 5, diameters=spec,
+    return powder.generate(box=(5 * dm, 5 * dm), layer=8 * dm, dx=dm / 5, diameters=spec,
                            seed=seed, substrate=dm / 5)
 
 
@@ -326,7 +328,7 @@ def test_same_seed_same_bytes(tmp_path):
     """The same seed gives the same data file and report, byte for byte (sha256); another
     seed another layer; the same seed at another dx the same grains (a resolution study
     fills the same powder)."""
-    kw = dict(box=(150e-6, 100e-6), layer=30e-6, diameters=RANGE, substrate=10e-6)
+    kw = dict(box=(100e-6, 60e-6), layer=30e-6, diameters=RANGE, substrate=10e-6)
     files, layers = [], []
     for k, (seed, dx) in enumerate([(7, 5e-6), (7, 5e-6), (8, 5e-6), (7, 2.5e-6)]):
         L = powder.generate(seed=seed, dx=dx, **kw)

@@ -138,10 +138,6 @@ def cmd_powder(a):
                                      "give exactly one size distribution")
         spec = (a.diameter if a.diameter is not None else
                 tuple(a.range) if a.range is not None else _parse_sizes(a.sizes))
-        ok, why = powder.has_granular()
-        if not ok:
-            print(f"slm powder: {why}", file=sys.stderr)
-            return 1
         layer = powder.generate(box=a.box, layer=a.layer, dx=a.dx, diameters=spec, seed=a.seed,
                                 substrate=a.substrate, law=a.law, density=a.density,
                                 edge=a.edge, headroom=a.headroom)
