@@ -229,6 +229,8 @@ BASE = ["powder", "--box", "2e-4", "1e-4", "--layer", "30e-6", "--dx", "5e-6", "
     (["--diameter", "25e-6", "--seed", "-1"], "--seed"),
     (["--diameter", "25e-6", "--substrate", "-1e-6"], "--substrate"),
     (["--diameter", "25e-6", "--edge", "wrap"], "--edge"),
+    (["--diameter", "25e-6", "--law", "volume"], "--law"),
+    (["--range", "17e-6", "25e-6", "--law", "mass"], "--law"),
     ([], "--diameter/--range/--sizes"), (["--diameter", "25e-6", "--range", "1e-5", "2e-5"],
                                          "--diameter/--range/--sizes")])
 def test_cli_bad_input(extra, option, tmp_path, capsys):

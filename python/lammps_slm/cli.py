@@ -136,6 +136,8 @@ def cmd_powder(a):
         if len(given) != 1:
             raise powder.PowderError("--diameter/--range/--sizes", " ".join(given) or "none",
                                      "give exactly one size distribution")
+        if a.law != "diameter" and a.range is None:
+            raise powder.PowderError("--law", a.law, "applies to --range only")
         spec = (a.diameter if a.diameter is not None else
                 tuple(a.range) if a.range is not None else _parse_sizes(a.sizes))
         layer = powder.generate(box=a.box, layer=a.layer, dx=a.dx, diameters=spec, seed=a.seed,

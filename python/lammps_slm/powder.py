@@ -233,8 +233,10 @@ def overlaps(centres, diameters, box):
 
 def insert_random(rng, diameters, box, zlo, gap=0.02):
     """Seeded random sequential addition of the grains (largest first) without overlap
-    (a clearance of gap diameters) in the column above zlo, periodic in x and y; the
-    column grows upwards as needed. Returns the centres (in the order of diameters)."""
+    (centres at least (1 + gap) times the sum of the radii apart) in the column above zlo,
+    periodic in x and y; the column grows upwards as needed. A trial is checked against
+    the grains in its 3 x 3 x 3 cells of side >= (1 + gap) d_max. Returns the centres (in
+    the order of diameters)."""
     d = np.asarray(diameters, float)
     n = len(d)
     order = np.argsort(-d, kind="stable")
@@ -243,27 +245,36 @@ def insert_random(rng, diameters, box, zlo, gap=0.02):
     # the column of an insertion solid fraction of about 0.3 (room for random placement)
     vol = np.pi / 6 * np.sum(d ** 3)
     height = vol / (0.3 * area) + d.max()
-    placed = np.empty((0, 3))
-    prad = np.empty(0)
+    cs = (1 + gap) * d.max()
+    ncx, ncy = max(1, int(lx // cs)), max(1, int(ly // cs))
+    wx, wy = lx / ncx, ly / ncy
+    cells = {}
+    placed = np.empty((n, 3))
+    prad = np.empty(n)
     out = np.empty((n, 3))
-    for k in order:
+    for m, k in enumerate(order):
         r = 0.5 * d[k]
         for attempt in range(100000):
             h = height + attempt * 1e-3 * d.max()      # slowly taller if crowded
             px, py = rng.random() * lx, rng.random() * ly          # this order: x, y, z
             p = np.array([px, py, zlo + r + rng.random() * (h - d[k])])
-            if len(placed):
-                dl = placed - p
+            ix, iy, iz = int(px // wx) % ncx, int(py // wy) % ncy, int((p[2] - zlo) // cs)
+            near = [j for key in {((ix + a) % ncx, (iy + b) % ncy, iz + c)
+                                  for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)}
+                    for j in cells.get(key, ())]
+            if near:
+                near = np.sort(np.array(near))
+                dl = placed[near] - p
                 dl[:, 0] -= lx * np.round(dl[:, 0] / lx)
                 dl[:, 1] -= ly * np.round(dl[:, 1] / ly)
-                if np.any((dl ** 2).sum(1) < ((prad + r) * (1 + gap)) ** 2):
+                if np.any((dl ** 2).sum(1) < ((prad[near] + r) * (1 + gap)) ** 2):
                     continue
             break
         else:
             raise RuntimeError("random insertion failed")
         out[k] = p
-        placed = np.vstack([placed, p])
-        prad = np.append(prad, r)
+        placed[m], prad[m] = p, r
+        cells.setdefault((ix, iy, iz), []).append(m)
     return out
 
 
