@@ -151,6 +151,11 @@ def cmd_powder(a):
         print(f"slm powder: {err}", file=sys.stderr)
         return 1
     layer.write_data(a.data)
+    dem = layer.report["dem"]
+    if not dem["settled"]:
+        print(f"slm powder: warning: the DEM stopped after {dem['time_units']:.0f} time units "
+              f"before settling (kinetic energy {dem['ke_ratio']:.2e} m g d per grain)",
+              file=sys.stderr)
     print(f"{layer.n_grains} grains ({layer.report['n_poured']} poured), "
           f"{layer.n_particles} particles ({layer.n_substrate} substrate, {layer.n_powder} powder)")
     pf, bp = layer.packing_fraction, layer.report["bed_packing_fraction"]

@@ -301,6 +301,13 @@ def _f(v):
     return repr(float(v))
 
 
+def _command(lmp, cmd):
+    try:
+        lmp.command(cmd)
+    except Exception as err:                  # the lammps module raises plain Exception
+        raise RuntimeError(f"DEM: LAMMPS failed on '{cmd}': {err}") from None
+
+
 def _plain_lammps():
     from . import _lammps_class, preload_mpi
     preload_mpi()
@@ -314,7 +321,6 @@ DEM = {
     "poisson": 0.3,
     "restitution": 0.3,        # Tsuji damping for this coefficient of restitution
     "friction": 0.5,           # Coulomb (Mindlin) sliding friction, grain-grain and wall
-    "rolling": 0.0,            # rolling-resistance coefficient (sds model; 0 = none)
     "dt_factor": 8e-4,         # dt = dt_factor * d_min: 1/25 of the Hertz contact time at v = 6
     "check_every": 2000,       # steps between kinetic-energy checks
     "ke_tol": 1e-6,            # settled: KE per grain < ke_tol * m g d_max (rms speed ~1e-3)
@@ -322,11 +328,14 @@ DEM = {
 }
 
 
-def settle(diameters, box, centres, dem=None, log=None):
+def settle(diameters, box, centres, dem=None):
     """Pour and settle the grains (diameters, box and centres in any length unit; the
     substrate plane is z = 0) with LAMMPS's GRANULAR package on one rank. Returns
     (centres after settling, info dict)."""
     par = dict(DEM)
+    unknown = sorted(set(dem or {}) - set(DEM))
+    if unknown:
+        raise PowderError("dem", unknown, f"unknown DEM parameters (have: {', '.join(DEM)})")
     par.update(dem or {})
     d = np.asarray(diameters, float)
     L = float(d.max())                                 # the DEM's length unit
@@ -339,12 +348,11 @@ def settle(diameters, box, centres, dem=None, log=None):
             raise RuntimeError("this LAMMPS lacks the GRANULAR package: no DEM pour")
         E, nu, e, mu = (par["youngs_modulus"], par["poisson"], par["restitution"], par["friction"])
         model = f"hertz/material {E} {e} {nu} tangential mindlin NULL 1.0 {mu} damping tsuji"
-        if par["rolling"] > 0:
-            model += f" rolling sds {0.5 * E} 0.0 {par['rolling']}"
         dt = par["dt_factor"] * ds.min()
         n = len(ds)
         cmds = [
-            "units lj", "atom_style sphere", "dimension 3", "boundary p p f",
+            # z shrink-wraps above a minimum: no grain is lost if one bounces high
+            "units lj", "atom_style sphere", "dimension 3", "boundary p p fm",
             "atom_modify map array", "comm_modify vel yes", "newton off",
             f"region box block 0 {_f(lx)} 0 {_f(ly)} {_f(-0.5)} {_f(zhi)}",
             "create_box 1 box",
@@ -355,7 +363,7 @@ def settle(diameters, box, centres, dem=None, log=None):
             f"timestep {_f(dt)}", "thermo_modify lost error",
         ]
         for cmd in cmds:
-            lmp.command(cmd)
+            _command(lmp, cmd)
         # grains one by one (ids 1..n in input order) at their seeded positions
         for i in range(n):
             lmp.command(f"create_atoms 1 single {_f(c[i, 0])} {_f(c[i, 1])} {_f(c[i, 2])} "
@@ -367,7 +375,7 @@ def settle(diameters, box, centres, dem=None, log=None):
         steps, t0, ke = 0, time.time(), float("inf")
         history = []
         while True:
-            lmp.command(f"run {par['check_every']} post no")
+            _command(lmp, f"run {par['check_every']} post no")
             steps += par["check_every"]
             v = lmp.numpy.extract_atom("v")[:n]
             w = lmp.numpy.extract_atom("omega")[:n]
