@@ -156,6 +156,9 @@ def cmd_powder(a):
         print(f"slm powder: warning: the DEM stopped after {dem['time_units']:.0f} time units "
               f"before settling (kinetic energy {dem['ke_ratio']:.2e} m g d per grain)",
               file=sys.stderr)
+    if layer.n_grains == 0:
+        print("slm powder: warning: no grain fits under the blade (the data file holds the "
+              "substrate only)", file=sys.stderr)
     print(f"{layer.n_grains} grains ({layer.report['n_poured']} poured), "
           f"{layer.n_particles} particles ({layer.n_substrate} substrate, {layer.n_powder} powder)")
     pf, bp = layer.packing_fraction, layer.report["bed_packing_fraction"]
