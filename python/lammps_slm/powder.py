@@ -208,6 +208,13 @@ def solid_fraction(centres, diameters, area, z0, z1):
     return float(v.sum() / (area * (z1 - z0)))
 
 
+def _wrap(x, L):
+    """x into [0, L) (np.mod gives L itself for a tiny negative x)."""
+    x = np.mod(x, L)
+    x[x >= L] -= L
+    return x
+
+
 def overlaps(centres, diameters, box):
     """Largest overlap between grains (periodic in x, y), as a fraction of the pair's mean
     diameter, and the number of overlapping pairs."""
@@ -217,7 +224,7 @@ def overlaps(centres, diameters, box):
     if len(c) < 2:
         return 0.0, 0
     zs = c[:, 2] - c[:, 2].min()
-    pts = np.column_stack([np.mod(c[:, 0], box[0]), np.mod(c[:, 1], box[1]), zs])
+    pts = np.column_stack([_wrap(c[:, 0], box[0]), _wrap(c[:, 1], box[1]), zs])
     tree = cKDTree(pts, boxsize=[box[0], box[1], zs.max() + 2 * d.max() + 1.0])
     pairs = tree.query_pairs(d.max(), output_type="ndarray")
     if len(pairs) == 0:
@@ -491,8 +498,8 @@ def min_spacing(positions, box=None):
         return float("inf")
     if box is not None:
         q = p.copy()
-        q[:, 0] = np.mod(q[:, 0], box[0])
-        q[:, 1] = np.mod(q[:, 1], box[1])
+        q[:, 0] = _wrap(q[:, 0], box[0])
+        q[:, 1] = _wrap(q[:, 1], box[1])
         q[:, 2] -= q[:, 2].min()
         tree = cKDTree(q, boxsize=[box[0], box[1], q[:, 2].max() * 2 + 1.0])
     else:
@@ -689,8 +696,8 @@ def build(centres, diameters, box, layer, dx, seed=None, substrate=0.0, density=
     dmax = float(sizes_spec.dmax if sizes_spec is not None else d_all.max())
     dem_info = dem_info or {}
     S = sizes_spec
-    c_all[:, 0] = np.mod(c_all[:, 0], box[0])
-    c_all[:, 1] = np.mod(c_all[:, 1], box[1])
+    c_all[:, 0] = _wrap(c_all[:, 0], box[0])
+    c_all[:, 1] = _wrap(c_all[:, 1], box[1])
     ov_max, ov_pairs = overlaps(c_all, d_all, box)
     wall_ov = float(max(0.0, np.max((0.5 * d_all - c_all[:, 2]) / d_all)))
     # the bed's surface: highest grain top in each column of d_max x d_max
