@@ -78,3 +78,15 @@ def test_powder_track_coarse(tmp_path, resolution):
     assert m["slices"] > 0 and m["track_gaps"] == 0
     for us in powder_track.SNAPSHOTS_US:
         assert Path(res["files"][f"field_{us}us"]).stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["verify", "stefan", "--var", "dx=0.1"], "--var is not supported by this case"),
+    (["verify", "spot_melting", "--var", "deposit"], "--var 'deposit': expected NAME=VALUE"),
+    (["verify", "powder_track", "--var", "=5"], "--var '=5': expected NAME=VALUE"),
+])
+def test_verify_var_bad_input(argv, message, capsys):
+    """slm verify --var refuses what it cannot pass to a deck, before running anything."""
+    from lammps_slm import cli
+    assert cli.main(argv) == 2
+    assert message in capsys.readouterr().err
