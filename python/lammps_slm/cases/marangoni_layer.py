@@ -10,16 +10,18 @@ NAME = "marangoni_layer"
 DESCRIPTION = "2-D layer on a solid floor, linear T: surface speed vs tau d/(4 mu) (return flow)"
 DECK = EXAMPLES / "marangoni_layer" / "in.marangoni_layer"
 D, MU, G_T, DSDT = 1e-3, 1.0, 1e4, -3e-4
+# extra deck variables (e.g. hfac, threshold) through run(**deck_vars) and slm verify --var
+DECK_VARIABLES = True
 RESOLUTIONS = {"ci": {"nd": 12, "aspect": 6, "tend": 0.03},
                "paper": {"nd": 24, "aspect": 6, "tend": 0.03}}
 
 
-def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **deck_vars):
     cfg = RESOLUTIONS[resolution]
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     wall, log = run_deck(DECK, {"nd": cfg["nd"], "aspect": cfg["aspect"], "tend": cfg["tend"],
-                                "out": "marangoni.dump"}, np=np_ranks, cwd=outdir,
+                                "out": "marangoni.dump", **deck_vars}, np=np_ranks, cwd=outdir,
                          log="log.marangoni_layer", progress=progress)
     fr = read_dump(outdir / "marangoni.dump")[-1][1]
     dx = D / cfg["nd"]
@@ -43,5 +45,6 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     criteria = {"speed_rel_error": {"value": err, "max": 0.1, "passed": bool(err <= 0.1)}}
     return {"case": NAME, "resolution": resolution, "metrics": metrics,
             "reference": {"surface_speed": "tau d / (4 mu), tau = dsigma/dT dT/dx"},
+            "deck_variables": deck_vars,
             "criteria": criteria, "passed": all(c["passed"] for c in criteria.values()),
             "files": {"dump": str(outdir / "marangoni.dump"), "log": str(log)}}

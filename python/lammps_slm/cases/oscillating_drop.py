@@ -13,6 +13,9 @@ RHO0, SIGMA, RM = 1000.0, 1.0, 1e-3
 RESOLUTIONS = {"ci": {"R": 20, "mu": 0.03, "periods": 3.5},
                "paper": {"R": 40, "mu": 0.03, "periods": 3.5}}
 
+# extra deck variables (e.g. hfac, threshold) through run(**deck_vars) and slm verify --var
+DECK_VARIABLES = True
+
 
 def zero_crossings(t, s):
     """Times where the signal changes sign (linear interpolation), after its start at 0."""
@@ -50,11 +53,11 @@ def fit_damped(t, s, omega0):
     return w, g, float(np.sqrt(r / np.sum((s - s.mean()) ** 2)))
 
 
-def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **deck_vars):
     cfg = RESOLUTIONS[resolution]
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    wall, log = run_deck(DECK, {"R": cfg["R"], "mu": cfg["mu"], "periods": cfg["periods"]},
+    wall, log = run_deck(DECK, {"R": cfg["R"], "mu": cfg["mu"], "periods": cfg["periods"], **deck_vars},
                          np=np_ranks, cwd=outdir, log="log.oscillating_drop", progress=progress)
     th = read_thermo(log)
     omega0 = np.sqrt(6.0 * SIGMA / (RHO0 * RM ** 3))
@@ -75,5 +78,6 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     return {"case": NAME, "resolution": resolution, "metrics": metrics,
             "reference": {"period": "2 pi sqrt(rho R^3 / (6 sigma))", "sigma": SIGMA, "rho0": RHO0,
                           "R": RM},
+            "deck_variables": deck_vars,
             "criteria": criteria, "passed": all(c["passed"] for c in criteria.values()),
             "files": {"log": str(log)}}

@@ -12,6 +12,8 @@ DESCRIPTION = "2-D square drop relaxes to a circle: R = a/sqrt(pi), P = sigma/R,
 DECK = EXAMPLES / "square_droplet" / "in.square_droplet"
 A, RHO0, C, SIGMA, MU = 2e-4, 1000.0, 3.0, 0.0028, 0.185
 # n: particles per side (paper: 50); tend: long enough for equilibrium
+# extra deck variables (e.g. hfac, threshold) through run(**deck_vars) and slm verify --var
+DECK_VARIABLES = True
 RESOLUTIONS = {"ci": {"n": 25, "tend": 0.015, "dtout": 1e-4},
                "paper": {"n": 50, "tend": 0.04, "dtout": 1e-4}}
 SNAPSHOTS = (1e-4, 4e-4)    # the paper's shapes (s)
@@ -52,14 +54,14 @@ def shape(frame, dx):
             "radius_area": float(np.sqrt(area / np.pi))}
 
 
-def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **deck_vars):
     cfg = RESOLUTIONS[resolution]
     n = cfg["n"]
     dx = A / n
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     wall, log = run_deck(DECK, {"n": n, "tend": cfg["tend"], "dtout": cfg["dtout"],
-                                "out": "square.dump"}, np=np_ranks, cwd=outdir,
+                                "out": "square.dump", **deck_vars}, np=np_ranks, cwd=outdir,
                          log="log.square_droplet", progress=progress)
     th = read_thermo(log)
     frames = read_dump(outdir / "square.dump")
@@ -105,6 +107,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     return {"case": NAME, "resolution": resolution, "metrics": metrics, "history": history,
             "reference": {"radius": "a/sqrt(pi)", "pressure": "sigma/R", "a": A, "sigma": SIGMA,
                           "mu": MU, "rho0": RHO0, "c": C},
+            "deck_variables": deck_vars,
             "criteria": criteria, "passed": all(c["passed"] for c in criteria.values()),
             "files": files}
 

@@ -16,6 +16,8 @@ RHO0, C, DX, SIGMA, MU = 1000.0, 10.0, 5.0e-5, 1.0, 1.0
 RESOLUTIONS = {"ci": {"2": (15, 25), "3": (6, 8), "tend2": 2.5e-3, "tend3": 1.5e-3},
                "paper": {"2": (20, 40), "3": (12, 20), "tend2": 6e-3, "tend3": 4e-3}}
 TOL = 0.05
+# extra deck variables (e.g. hfac, threshold) through run(**deck_vars) and slm verify --var
+DECK_VARIABLES = True
 
 
 def measure(frame, dim):
@@ -44,7 +46,7 @@ def measure(frame, dim):
             "max_speed": float(speed.max()), "capillary_number": float(MU * speed.max() / SIGMA)}
 
 
-def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
+def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **deck_vars):
     cfg = RESOLUTIONS[resolution]
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -54,7 +56,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
             tag = f"{dim}d_R{R}"
             wall, log = run_deck(DECK, {"dim": dim, "R": R, "dx": DX, "tend": cfg[f"tend{dim}"],
                                         "sigma": SIGMA, "mu": MU, "c": C,
-                                        "out": f"drop_{tag}.dump"},
+                                        "out": f"drop_{tag}.dump", **deck_vars},
                                  np=np_ranks, cwd=outdir, log=f"log.drop_{tag}", progress=progress)
             frame = read_dump(outdir / f"drop_{tag}.dump")[-1][1]
             m = measure(frame, dim)
@@ -73,6 +75,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None):
     return {"case": NAME, "resolution": resolution, "metrics": metrics,
             "reference": {"pressure": "(d-1) sigma / R", "curvature": "(d-1) / R",
                           "sigma": SIGMA, "mu": MU, "rho0": RHO0, "c": C, "dx": DX},
+            "deck_variables": deck_vars,
             "criteria": criteria, "passed": all(c["passed"] for c in criteria.values()),
             "files": files}
 
