@@ -17,7 +17,10 @@ RESOLUTIONS = {"ci": {"nd": 12, "aspect": 6, "tend": 0.03},
 
 
 def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **deck_vars):
-    cfg = RESOLUTIONS[resolution]
+    cfg = dict(RESOLUTIONS[resolution])
+    for k in ("nd", "aspect"):    # geometry given as deck variables enters the metrics too
+        if k in deck_vars:
+            cfg[k] = int(deck_vars.pop(k))
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     wall, log = run_deck(DECK, {"nd": cfg["nd"], "aspect": cfg["aspect"], "tend": cfg["tend"],
