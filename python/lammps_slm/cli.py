@@ -207,7 +207,9 @@ def main(argv=None):
     v.add_argument("--out", help="output folder")
     v.add_argument("--quiet", action="store_true")
     v.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a deck variable (cases spot_melting and powder_track), e.g. "
+                   help="set a deck variable (cases with free deck variables: spot_melting, "
+                        "powder_track, static_drop, square_droplet, marangoni_layer, "
+                        "oscillating_drop), e.g. "
                         "--var deposit=point")
     v.set_defaults(func=cmd_verify)
 
