@@ -335,10 +335,15 @@ DEM = {
 }
 
 
-def settle(diameters, box, centres, dem=None):
+def settle(diameters, box, centres, dem=None, obstacles=None, obstacle_diameter=None):
     """Pour and settle the grains (diameters, box and centres in any length unit; the
     substrate plane is z = 0) with LAMMPS's GRANULAR package on one rank. Returns
-    (centres after settling, info dict)."""
+    (centres after settling, info dict).
+
+    obstacles: positions (N x 3, the same unit, x and y in the box) of frozen spheres of
+    diameter obstacle_diameter (the existing material's particles: a layer poured on
+    an uneven surface); they take part in the contacts but never move, and the wall
+    plane then lies half an obstacle diameter below the lowest of them."""
     par = dict(DEM)
     unknown = sorted(set(dem or {}) - set(DEM))
     if unknown:
@@ -349,6 +354,12 @@ def settle(diameters, box, centres, dem=None):
     ds, c = d / L, np.asarray(centres, float) / L
     lx, ly = box[0] / L, box[1] / L
     zhi = c[:, 2].max() + 2.0
+    zlo, zwall = -0.5, 0.0
+    if obstacles is not None:
+        ob = np.asarray(obstacles, float) / L
+        dob = float(obstacle_diameter) / L
+        zwall = float(ob[:, 2].min()) - 0.5 * dob
+        zlo = zwall - 0.5
     lmp = _plain_lammps()
     try:
         if "GRANULAR" not in lmp.installed_packages:
@@ -361,14 +372,15 @@ def settle(diameters, box, centres, dem=None):
             # z shrink-wraps above a minimum: no grain is lost if one bounces high
             "units lj", "atom_style sphere", "dimension 3", "boundary p p fm",
             "atom_modify map array", "comm_modify vel yes", "newton off",
-            f"region box block 0 {_f(lx)} 0 {_f(ly)} {_f(-0.5)} {_f(zhi)}",
-            "create_box 1 box",
+            f"region box block 0 {_f(lx)} 0 {_f(ly)} {_f(zlo)} {_f(zhi)}",
+            "create_box 1 box" if obstacles is None else "create_box 2 box",
             f"neighbor {_f(0.3 * ds.min())} bin", "neigh_modify every 1 delay 0 check yes",
             "pair_style granular", f"pair_coeff * * {model}",
-            f"fix wall all wall/gran granular {model} zplane 0.0 NULL",
-            "fix grav all gravity 1.0 vector 0 0 -1", "fix nve all nve/sphere",
-            f"timestep {_f(dt)}", "thermo_modify lost error",
+            f"fix wall all wall/gran granular {model} zplane {_f(zwall)} NULL",
         ]
+        if obstacles is None:
+            cmds += ["fix grav all gravity 1.0 vector 0 0 -1", "fix nve all nve/sphere"]
+        cmds += [f"timestep {_f(dt)}", "thermo_modify lost error"]
         for cmd in cmds:
             _command(lmp, cmd)
         # grains one by one (ids 1..n in input order) at their seeded positions
@@ -376,6 +388,15 @@ def settle(diameters, box, centres, dem=None):
             lmp.command(f"create_atoms 1 single {_f(c[i, 0])} {_f(c[i, 1])} {_f(c[i, 2])} "
                         "units box")
             lmp.command(f"set atom {i + 1} diameter {_f(ds[i])} density 1.0")
+        if obstacles is not None:
+            # the frozen floor: ids n+1.., type 2, neither gravity nor integration
+            for i in range(len(ob)):
+                lmp.command(f"create_atoms 2 single {_f(ob[i, 0])} {_f(ob[i, 1])} "
+                            f"{_f(ob[i, 2])} units box")
+            _command(lmp, f"set type 2 diameter {_f(dob)} density 1.0")
+            for cmd in ("group grains type 1", "fix grav grains gravity 1.0 vector 0 0 -1",
+                        "fix nve grains nve/sphere"):
+                _command(lmp, cmd)
         lmp.command("run 0 post no")
         mass = np.pi / 6 * ds ** 3
         ke_ref = n * mass.mean() * 1.0 * 1.0                # n m g d_max
@@ -384,21 +405,24 @@ def settle(diameters, box, centres, dem=None):
         while True:
             _command(lmp, f"run {par['check_every']} post no")
             steps += par["check_every"]
-            v = lmp.numpy.extract_atom("v")[:n]
-            w = lmp.numpy.extract_atom("omega")[:n]
-            rm = lmp.numpy.extract_atom("rmass")[:n]
-            rad = lmp.numpy.extract_atom("radius")[:n]
+            nl = lmp.extract_setting("nlocal")        # the floor's spheres have v = 0
+            v = lmp.numpy.extract_atom("v")[:nl]
+            w = lmp.numpy.extract_atom("omega")[:nl]
+            rm = lmp.numpy.extract_atom("rmass")[:nl]
+            rad = lmp.numpy.extract_atom("radius")[:nl]
             ke = float(0.5 * np.sum(rm * (v ** 2).sum(1))
                        + 0.5 * np.sum(0.4 * rm * rad ** 2 * (w ** 2).sum(1)))    # + rotation
             history.append(ke / ke_ref)
             if ke / ke_ref < par["ke_tol"] or steps * dt > par["max_time"]:
                 break
-        ids = np.array(lmp.numpy.extract_atom("id")[:n], copy=True)
-        x = np.array(lmp.numpy.extract_atom("x")[:n], copy=True)
-        if lmp.get_natoms() != n:
+        nl = lmp.extract_setting("nlocal")
+        ids = np.array(lmp.numpy.extract_atom("id")[:nl], copy=True)
+        x = np.array(lmp.numpy.extract_atom("x")[:nl], copy=True)
+        if lmp.get_natoms() != n + (0 if obstacles is None else len(ob)):
             raise RuntimeError("DEM lost grains")
+        grain = ids <= n
         out = np.empty((n, 3))
-        out[ids - 1] = x
+        out[ids[grain] - 1] = x[grain]
     finally:
         lmp.close()
     info = {"steps": steps, "time_units": steps * dt, "timestep": dt, "ke_history": history,
@@ -600,8 +624,14 @@ MAX_GRAINS = 50000
 
 
 def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
-             density=DENSITY, edge="periodic", overfill=2.5, headroom=0.0, dem=None):
+             density=DENSITY, edge="periodic", overfill=2.5, headroom=0.0, dem=None,
+             floor=None, atom_type=2, clearance=0.9):
     """Pour, settle, cut and fill a powder layer; returns a PowderLayer (SI metres).
+
+    With floor (positions N x 3 of the existing material's particles, in the frame of
+    the first layer: its substrate's top face at z = 0) the layer is poured onto that
+    uneven surface instead (a next layer on a resolidified one): see deposit(), which
+    returns a PowderDeposit; substrate must then be 0.
 
     box        (lx, ly) of the substrate's top face; rounded to whole lattice cells
     layer      layer thickness: the recoater keeps the grains whose top is at or below it
@@ -616,6 +646,13 @@ def generate(box, layer, dx, diameters, seed, substrate=0.0, law="diameter",
     headroom   empty space above the layer in the data file's box
     dem        overrides of the DEM parameters (powder.DEM)
     """
+    if floor is not None:
+        if substrate:
+            raise PowderError("substrate", substrate, "must be 0 with floor (the floor is "
+                              "the existing material)")
+        return deposit(floor, box, layer, dx, diameters, seed, law=law, density=density,
+                       edge=edge, overfill=overfill, headroom=headroom, dem=dem,
+                       atom_type=atom_type, clearance=clearance)
     t_start = time.time()
     try:
         lx, ly = (float(b) for b in box)
@@ -777,3 +814,249 @@ def build(centres, diameters, box, layer, dx, seed=None, substrate=0.0, density=
         overlap_max=ov_max, report=report,
         timings=dict(timings, fill_s=t_fill, total_s=time.time() - t_start,
                      dem_steps=dem_info.get("steps")))
+
+
+# --------------------------------------------------------------------------------------
+# a next layer on an existing, uneven surface (multi-layer builds)
+
+class PowderDeposit:
+    """A powder layer poured onto existing material (deposit()). Attributes:
+
+    centres, diameters   kept grains (grain index g = 0..n-1)
+    positions            the new SPH particles (in id order; ids 1..n in the data file,
+                         which read_data FILE add append renumbers after the existing ones)
+    grain_of             grain index per new particle
+    atom_type            the type of every new particle in the data file
+    n_grains, n_particles, n_skipped (lattice points of the grains left empty because an
+    existing particle is closer than clearance dx), min_spacing_new (between new
+    particles), min_spacing_floor (new to existing), floor_surface (mean, min, max of the
+    column tops), report
+    """
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+    def data_text(self):
+        """The data file (atom_style sph: id type rho esph cv x y z) of the new particles
+        only, for read_data FILE add append; byte-exact."""
+        lx, ly = self.box
+        m = self.density * self.dx ** 3
+        p = self.positions
+        zlo = min(float(p[:, 2].min()) - 0.5 * self.dx, self.layer) if len(p) else self.layer
+        head = [
+            f"LAMMPS data file: USER-SLM powder layer on a floor (lammps_slm.powder), seed "
+            f"{self.seed}, {self.n_grains} grains, dx {_g(self.dx)}; read with 'read_data "
+            f"FILE add append'",
+            "",
+            f"{self.n_particles} atoms",
+            f"{self.atom_type} atom types",
+            "",
+            f"0 {_g(lx)} xlo xhi",
+            f"0 {_g(ly)} ylo yhi",
+            f"{_g(zlo)} {_g(self.layer + self.headroom)} zlo zhi",
+            "",
+            "Masses",
+            "",
+        ] + [f"{t} {_g(m)}" for t in range(1, self.atom_type + 1)] + ["", "Atoms # sph", ""]
+        rho = _g(self.density)
+        rows = [f"{i + 1} {self.atom_type} {rho} 0 0 {_g(a)} {_g(b)} {_g(c)}"
+                for i, (a, b, c) in enumerate(zip(p[:, 0].tolist(), p[:, 1].tolist(),
+                                                   p[:, 2].tolist()))]
+        return "\n".join(head + rows) + "\n"
+
+    write_data = PowderLayer.write_data
+    write_json = PowderLayer.write_json
+
+
+def floor_surface(floor, box, dx):
+    """Column tops of the existing material: the highest particle (+ dx/2) in each
+    column of dx x dx (x, y wrapped into the box); columns without material get the
+    lowest top. Returns an array (ny, nx)."""
+    f = np.asarray(floor, float)
+    nx, ny = lattice_counts(box, dx)
+    i = np.minimum((_wrap(f[:, 0].copy(), box[0]) / dx).astype(int), nx - 1)
+    j = np.minimum((_wrap(f[:, 1].copy(), box[1]) / dx).astype(int), ny - 1)
+    top = np.full(nx * ny, -np.inf)
+    np.maximum.at(top, j * nx + i, f[:, 2] + 0.5 * dx)
+    top[~np.isfinite(top)] = top[np.isfinite(top)].min()
+    return top.reshape(ny, nx)
+
+
+def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENSITY,
+            edge="periodic", overfill=2.5, headroom=0.0, dem=None, atom_type=2,
+            clearance=0.9, floor_depth=2.0):
+    """Pour a powder layer onto existing material and fill it on the same global lattice.
+
+    floor      positions (N x 3, m) of the existing particles, in the first layer's frame
+               (x, y on the lattice box (0..lx, 0..ly), periodic for the pour; z = 0 the
+               first substrate's top face). Every particle above the lowest column top
+               minus floor_depth dx becomes a frozen DEM sphere of diameter dx (a
+               particle's own volume): the grains settle on the real, uneven surface.
+    box        (lx, ly): the lattice box of the first layer (whole cells of dx)
+    layer      the recoater blade's height z (m, the same frame): grains whose top is at
+               or below it are kept (for layer n of thickness t on a substrate whose top
+               is z = 0: n t, the build platform lowered by t per layer)
+    dx         the lattice spacing of the existing material; new particles sit on the
+               same lattice (i + 1/2) dx, (j + 1/2) dx, (k + 1/2) dx, k of any sign
+    clearance  a lattice point closer than clearance dx to an existing particle is left
+               empty (existing particles that have moved: resolidified melt)
+    atom_type  the type of the new particles in the data file (its header declares
+               atom_type types, all of mass density dx^3)
+    Other arguments as in generate(). Returns a PowderDeposit."""
+    t_start = time.time()
+    try:
+        lx, ly = (float(b) for b in box)
+    except (TypeError, ValueError):
+        raise PowderError("box", box, "give two side lengths lx ly") from None
+    for v in (lx, ly):
+        _check_number("box", v, positive=True)
+    layer = _check_number("layer", layer)
+    dx = _check_number("dx", dx, positive=True)
+    seed = int(_check_number("seed", seed, minimum=0, integer=True))
+    density = _check_number("density", density, positive=True)
+    overfill = _check_number("overfill", overfill, minimum=1.0)
+    headroom = _check_number("headroom", headroom, minimum=0.0)
+    clearance = _check_number("clearance", clearance, positive=True)
+    floor_depth = _check_number("floor_depth", floor_depth, positive=True)
+    atom_type = int(_check_number("type", atom_type, minimum=1, integer=True))
+    if edge not in ("periodic", "drop"):
+        raise PowderError("edge", edge, "must be 'periodic' or 'drop'")
+    try:
+        fl = np.array(floor, dtype=float).reshape(-1, 3)
+    except (TypeError, ValueError):
+        raise PowderError("floor", "...", "give the positions as an N x 3 array") from None
+    if len(fl) == 0 or not np.all(np.isfinite(fl)):
+        raise PowderError("floor", f"{len(fl)} positions", "need at least one finite position")
+    S = sizes(diameters, law)
+    if dx > 0.5 * S.dmin:
+        raise PowderError("dx", dx, f"must not exceed half the smallest diameter "
+                          f"({_g(0.5 * S.dmin)}): a grain needs at least 2 particles across")
+    if min(lx, ly) < 2 * S.dmax:
+        raise PowderError("box", f"{lx} {ly}", f"each side must be at least two largest "
+                          f"diameters ({_g(2 * S.dmax)})")
+    for L in (lx, ly):
+        if abs(L / dx - round(L / dx)) > 1e-9 * (L / dx):
+            raise PowderError("box", f"{lx} {ly}", f"must be whole cells of dx = {dx} (the "
+                              "existing material's lattice box)")
+    box = (lx, ly)
+    area = lx * ly
+    surf = floor_surface(fl, box, dx)
+    s_min, s_mean, s_max = float(surf.min()), float(surf.mean()), float(surf.max())
+    if layer < s_min + S.dmin:
+        raise PowderError("layer", layer, f"the blade must be at least the smallest diameter "
+                          f"({_g(S.dmin)}) above the lowest point of the floor ({_g(s_min)})")
+    # the frozen floor of the DEM: every particle above the lowest column top - floor_depth dx
+    fz = fl[:, 2] >= s_min - 0.5 * dx - floor_depth * dx
+    obst = fl[fz].copy()
+    obst[:, 0] = _wrap(obst[:, 0], lx)
+    obst[:, 1] = _wrap(obst[:, 1], ly)
+    # grains for a bed from the mean floor top to layer + overfill d_max at 0.62
+    height = layer - s_mean + overfill * S.dmax
+    n = int(math.ceil(0.62 * area * height / S.mean_volume()))
+    if n > MAX_GRAINS:
+        raise PowderError("box", f"{lx} {ly}", f"needs {n} grains for the pour (more than "
+                          f"{MAX_GRAINS}): use a smaller box or a thinner layer")
+    rng = np.random.default_rng(seed)
+    d_all = S.sample(rng, n)
+    c0 = insert_random(rng, d_all, box, zlo=s_max)
+    t_dem = time.time()
+    c_all, dem_info = settle(d_all, box, c0, dem, obstacles=obst, obstacle_diameter=dx)
+    t_dem = time.time() - t_dem
+    c_all[:, 0] = _wrap(c_all[:, 0], lx)
+    c_all[:, 1] = _wrap(c_all[:, 1], ly)
+    ov_max, ov_pairs = overlaps(c_all, d_all, box)
+    # grain-floor overlap (of the grain's diameter): a grain sitting on frozen spheres
+    from scipy.spatial import cKDTree
+    zb = min(float(fl[:, 2].min()), float(c_all[:, 2].min())) - 2 * S.dmax
+    zspan = max(float(fl[:, 2].max()), float(c_all[:, 2].max())) - zb + 4 * S.dmax
+
+    def tree_of(p):
+        q = np.column_stack([_wrap(p[:, 0].copy(), lx), _wrap(p[:, 1].copy(), ly), p[:, 2] - zb])
+        return cKDTree(q, boxsize=[lx, ly, 2 * zspan]), q
+    ftree, _ = tree_of(fl)
+    _, cq = tree_of(c_all)
+    dist, _ = ftree.query(cq, k=1)
+    floor_ov = float(max(0.0, np.max((0.5 * d_all + 0.5 * dx - dist) / d_all)))
+    top_all = c_all[:, 2] + 0.5 * d_all
+    keep = top_all <= layer * (1 + 1e-12) if layer > 0 else top_all <= layer
+    dropped_edge = 0
+    if edge == "drop":
+        inside = ((c_all[:, 0] - 0.5 * d_all >= 0) & (c_all[:, 0] + 0.5 * d_all <= lx)
+                  & (c_all[:, 1] - 0.5 * d_all >= 0) & (c_all[:, 1] + 0.5 * d_all <= ly))
+        dropped_edge = int((keep & ~inside).sum())
+        keep &= inside
+    kc, kd = c_all[keep], d_all[keep]
+    order = np.lexsort((kc[:, 0], kc[:, 1], kc[:, 2]))       # grains by height, then y, x
+    kc, kd = kc[order], kd[order]
+    t_fill = time.time()
+    # the global lattice continued to any k: fill() works from k = 0, so the grains are
+    # shifted down by a whole number K0 of cells and the heights rebuilt from k + K0
+    if len(kc):
+        K0 = int(math.floor(float((kc[:, 2] - 0.5 * kd).min()) / dx)) - 1
+    else:
+        K0 = 0
+    sc = kc.copy()
+    sc[:, 2] -= K0 * dx
+    _, pgrain, ijk = fill(sc, kd, box, dx, layer - K0 * dx + dx, edge)
+    ijk = ijk.astype(np.int64)
+    ijk[:, 2] += K0
+    ppos = (ijk + 0.5) * dx
+    # lattice points taken (or crowded) by the existing material stay empty
+    n_candidates = len(ppos)
+    if len(ppos):
+        _, pq = tree_of(ppos)
+        dmin_f, _ = ftree.query(pq, k=1)
+        ok = dmin_f >= clearance * dx
+        ppos, pgrain = ppos[ok], pgrain[ok]
+    t_fill = time.time() - t_fill
+    n_skipped = n_candidates - len(ppos)
+    if len(ppos):
+        _, pq = tree_of(ppos)
+        dmin_floor = float(ftree.query(pq, k=1)[0].min())
+    else:
+        dmin_floor = float("inf")
+    dmin_new = min_spacing(ppos, box) if len(ppos) > 1 else float("inf")
+    counts = (np.bincount(pgrain, minlength=len(kc)) if len(pgrain)
+              else np.zeros(len(kc), int))
+    first = 1 + np.concatenate([[0], np.cumsum(counts)[:-1]]) if len(kc) else []
+    grains = [{"grain": g, "x": float(kc[g, 0]), "y": float(kc[g, 1]), "z": float(kc[g, 2]),
+               "diameter": float(kd[g]), "first_id": int(first[g]), "particles": int(counts[g]),
+               "volume_ratio": float(counts[g] * dx ** 3 / (np.pi / 6 * kd[g] ** 3))}
+              for g in range(len(kc))]
+    # the powder's solid fraction between the floor's mean top and the blade (exact
+    # sphere-slab volumes; a grain below the mean top counts only above it)
+    slab = (s_mean, layer)
+    frac = solid_fraction(kc, kd, area, *slab) if len(kc) and layer > s_mean else 0.0
+    dem_report = {k: v for k, v in dem_info.items() if k != "wall_s"}
+    report = {
+        "generator": "lammps_slm.powder (floor)",
+        "input": {"box": [lx, ly], "layer": layer, "dx": dx, "sizes": S.spec(), "seed": seed,
+                  "density": density, "edge": edge, "headroom": headroom, "law": law,
+                  "overfill": overfill, "atom_type": atom_type, "clearance": clearance,
+                  "floor_depth": floor_depth, "floor_particles": int(len(fl))},
+        "box": {"x": [0.0, lx], "y": [0.0, ly], "z_blade": layer,
+                "lattice": [int(round(lx / dx)), int(round(ly / dx))]},
+        "floor_surface": {"min": s_min, "mean": s_mean, "max": s_max},
+        "floor_obstacles": int(len(obst)),
+        "types": {str(atom_type): "powder of this layer"},
+        "mass": density * dx ** 3,
+        "n_particles": int(len(ppos)), "n_grains": int(len(kc)), "n_poured": int(n),
+        "n_skipped_near_floor": int(n_skipped), "n_dropped_at_edge": dropped_edge,
+        "layer_fraction": frac, "layer_fraction_window": [slab[0], slab[1]],
+        "sph_volume_per_area": float(len(ppos) * dx ** 3 / area),
+        "min_spacing_new": dmin_new, "min_spacing_floor": dmin_floor,
+        "overlap_max": ov_max, "overlap_pairs": ov_pairs, "floor_overlap_max": floor_ov,
+        "dem": dem_report,
+        "ids": "1 .. n_particles in this file; 'read_data FILE add append' puts them after "
+               "the existing ids (grain g: first_id .. first_id + particles - 1 here)",
+        "grains": grains,
+    }
+    return PowderDeposit(
+        box=box, layer=layer, dx=dx, seed=seed, density=density, headroom=headroom,
+        sizes=S, edge=edge, atom_type=atom_type, centres=kc, diameters=kd, positions=ppos,
+        grain_of=pgrain, n_grains=int(len(kc)), n_particles=int(len(ppos)),
+        n_skipped=int(n_skipped), min_spacing_new=dmin_new, min_spacing_floor=dmin_floor,
+        floor_surface=report["floor_surface"], layer_fraction=frac, overlap_max=ov_max,
+        bed_centres=c_all, bed_diameters=d_all, report=report,
+        timings={"dem_s": t_dem, "fill_s": t_fill, "total_s": time.time() - t_start,
+                 "dem_steps": dem_info.get("steps")})
