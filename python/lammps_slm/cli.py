@@ -153,9 +153,13 @@ def cmd_powder(a):
             raise powder.PowderError("--law", a.law, "applies to --range only")
         spec = (a.diameter if a.diameter is not None else
                 tuple(a.range) if a.range is not None else _parse_sizes(a.sizes))
+        if a.type is not None and a.floor is None:
+            raise powder.PowderError("--type", a.type, "applies to --floor only")
+        floor = powder.read_positions(a.floor) if a.floor is not None else None
         layer = powder.generate(box=a.box, layer=a.layer, dx=a.dx, diameters=spec, seed=a.seed,
                                 substrate=a.substrate, law=a.law, density=a.density,
-                                edge=a.edge, headroom=a.headroom)
+                                edge=a.edge, headroom=a.headroom, floor=floor,
+                                atom_type=a.type if a.type is not None else 2)
     except powder.PowderError as err:
         opt = err.option if err.option.startswith("-") else "--" + err.option.split()[0]
         print(f"slm powder: {opt} {err.value}: {err.why}", file=sys.stderr)
@@ -172,6 +176,22 @@ def cmd_powder(a):
     if layer.n_grains == 0:
         print("slm powder: warning: no grain fits under the blade (the data file holds the "
               "substrate only)", file=sys.stderr)
+    if a.floor is not None:
+        r = layer.report
+        print(f"{layer.n_grains} grains ({r['n_poured']} poured) on the floor of {a.floor} "
+              f"({r['floor_obstacles']} of its {r['input']['floor_particles']} particles in "
+              f"the DEM), {layer.n_particles} particles of type {layer.atom_type} "
+              f"({layer.n_skipped} lattice points left empty next to the floor)")
+        print(f"solid fraction {layer.layer_fraction:.4f} (floor's mean top to the blade); "
+              f"min spacing {layer.min_spacing_new / a.dx:.3f} dx (new), "
+              f"{layer.min_spacing_floor / a.dx:.3f} dx (to the floor)")
+        print(f"largest DEM overlap {layer.overlap_max:.2e} of a diameter; "
+              f"DEM {layer.timings['dem_s']:.1f} s, total {layer.timings['total_s']:.1f} s")
+        print(f"data file {a.data} (read_data {a.data} add append)")
+        if a.json:
+            layer.write_json(a.json)
+            print(f"report {a.json}")
+        return 0
     print(f"{layer.n_grains} grains ({layer.report['n_poured']} poured), "
           f"{layer.n_particles} particles ({layer.n_substrate} substrate, {layer.n_powder} powder)")
     pf, bp = layer.packing_fraction, layer.report["bed_packing_fraction"]
@@ -259,6 +279,11 @@ def main(argv=None):
     w.add_argument("--edge", default="periodic", help="periodic (default) or drop")
     w.add_argument("--headroom", type=float, default=0.0,
                    help="empty space above the layer in the box (m)")
+    w.add_argument("--floor", help="pour onto existing material: a dump or data file of its "
+                   "particles (frozen DEM spheres of diameter dx); --layer is then the "
+                   "blade's height z in that frame, --substrate 0")
+    w.add_argument("--type", type=int, help="with --floor: the new particles' atom type "
+                   "(default 2)")
     w.add_argument("--data", default="powder.data", help="data file (default powder.data)")
     w.add_argument("--json", help="JSON report")
     w.set_defaults(func=cmd_powder)

@@ -889,9 +889,10 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
 
     floor      positions (N x 3, m) of the existing particles, in the first layer's frame
                (x, y on the lattice box (0..lx, 0..ly), periodic for the pour; z = 0 the
-               first substrate's top face). Every particle above the lowest column top
-               minus floor_depth dx becomes a frozen DEM sphere of diameter dx (a
-               particle's own volume): the grains settle on the real, uneven surface.
+               first substrate's top face). The particles within floor_depth dx below
+               the lowest column top (columns of dx x dx) within one largest diameter
+               around them become frozen DEM spheres of diameter dx (a particle's own
+               volume): the grains settle on the real, uneven surface.
     box        (lx, ly): the lattice box of the first layer (whole cells of dx)
     layer      the recoater blade's height z (m, the same frame): grains whose top is at
                or below it are kept (for layer n of thickness t on a substrate whose top
@@ -945,8 +946,18 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
     if layer < s_min + S.dmin:
         raise PowderError("layer", layer, f"the blade must be at least the smallest diameter "
                           f"({_g(S.dmin)}) above the lowest point of the floor ({_g(s_min)})")
-    # the frozen floor of the DEM: every particle above the lowest column top - floor_depth dx
-    fz = fl[:, 2] >= s_min - 0.5 * dx - floor_depth * dx
+    # the frozen floor of the DEM: the particles within floor_depth dx below the lowest
+    # column top around them (columns within one largest diameter): a closed skin that
+    # no grain reaches under, without the bulk of the material
+    nx, ny = surf.shape[1], surf.shape[0]
+    rr = int(math.ceil(S.dmax / dx))
+    local = surf.copy()
+    for a in range(-rr, rr + 1):
+        for b in range(-rr, rr + 1):
+            local = np.minimum(local, np.roll(np.roll(surf, a, axis=0), b, axis=1))
+    ci = np.minimum((_wrap(fl[:, 0].copy(), lx) / dx).astype(int), nx - 1)
+    cj = np.minimum((_wrap(fl[:, 1].copy(), ly) / dx).astype(int), ny - 1)
+    fz = fl[:, 2] + 0.5 * dx >= local[cj, ci] - floor_depth * dx
     obst = fl[fz].copy()
     obst[:, 0] = _wrap(obst[:, 0], lx)
     obst[:, 1] = _wrap(obst[:, 1], ly)
@@ -1060,3 +1071,40 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
         bed_centres=c_all, bed_diameters=d_all, report=report,
         timings={"dem_s": t_dem, "fill_s": t_fill, "total_s": time.time() - t_start,
                  "dem_steps": dem_info.get("steps")})
+
+
+def read_positions(path):
+    """Particle positions (N x 3) from a LAMMPS text dump (the last frame; columns x y z,
+    or xu yu zu) or a data file (Atoms section of style sph or atomic, as write_data
+    writes them): the floor of a next layer."""
+    from pathlib import Path
+    text = Path(path).read_text()
+    if text.startswith("ITEM:"):
+        from .run import read_dump
+        f = read_dump(path)[-1][1]
+        for cols in (("x", "y", "z"), ("xu", "yu", "zu")):
+            if all(c in f for c in cols):
+                return np.column_stack([f[c] for c in cols])
+        raise PowderError("floor", path, "the dump has no x y z (or xu yu zu) columns")
+    lines = text.splitlines()
+    start = [k for k, ln in enumerate(lines) if ln.split("#")[0].strip() == "Atoms"]
+    if not start:
+        raise PowderError("floor", path, "neither a dump (ITEM: lines) nor a data file with "
+                          "an Atoms section")
+    style = lines[start[0]].partition("#")[2].strip() or "sph"
+    first = {"sph": 5, "atomic": 2}.get(style)
+    if first is None:
+        raise PowderError("floor", path, f"Atoms section of style '{style}': sph or atomic")
+    rows = []
+    for ln in lines[start[0] + 1:]:
+        w = ln.split("#")[0].split()
+        if not w:
+            if rows:
+                break
+            continue
+        if not w[0].lstrip("-").isdigit():
+            break
+        rows.append([float(v) for v in w[first:first + 3]])
+    if not rows:
+        raise PowderError("floor", path, "the Atoms section is empty")
+    return np.array(rows)
