@@ -77,13 +77,13 @@ def test_read_positions(tmp_path):
 
 
 def test_deposit_on_an_uneven_floor(tmp_path):
-    """A layer poured on a substrate with a resolidified bump (0.1 x 0.1 mm, dx = 5 um,
+    """A layer poured on a substrate with a resolidified bump (0.1 x 0.1 mm, dx = 10 um,
     25 um grains, blade at 60 um): every new particle on the global lattice, at least
     0.9 dx from the floor's particles (criterion of issue 6) and dx from each other,
     every kept grain under the blade, the same seed gives the same bytes, and the data
     file reads into a system holding the floor with read_data add append."""
     _granular()
-    dx, box = 5e-6, (100e-6, 100e-6)
+    dx, box = 10e-6, (100e-6, 100e-6)
     f = _floor(box, dx)
     lay = powder.generate(box=box, layer=60e-6, dx=dx, diameters=25e-6, seed=3, floor=f,
                           atom_type=2)
@@ -112,7 +112,7 @@ def test_deposit_on_an_uneven_floor(tmp_path):
                   "create_box 2 box", f"mass * {8020 * dx ** 3}"]:
             lmp.command(c)
         for x, y, z in f:
-            lmp.command(f"create_atoms 1 single {x!r} {y!r} {z!r} units box")
+            lmp.command(f"create_atoms 1 single {float(x)!r} {float(y)!r} {float(z)!r} units box")
         lmp.command(f"read_data {a} add append")
         assert lmp.get_natoms() == len(f) + lay.n_particles
         ids = np.array(lmp.numpy.extract_atom("id")[:lmp.extract_setting("nlocal")])
@@ -121,6 +121,51 @@ def test_deposit_on_an_uneven_floor(tmp_path):
         assert np.all(typ[ids > len(f)] == 2)
     finally:
         lmp.close()
+
+
+def test_doc_floor_example_runs(tmp_path, monkeypatch, capsys):
+    """doc/powder.md, section --floor: the two commands, the deck reading both files
+    (every particle once, the new ones after the old ids, of type 3), the Python lines,
+    and the command's bytes again from the API with the data file's floor."""
+    _granular()
+    import re
+    import shlex
+    from pathlib import Path
+    import lammps_slm
+    from lammps_slm import cli
+    text = (Path(__file__).resolve().parents[1] / "doc" / "powder.md").read_text()
+    sec = text[text.index("## A next layer on existing material"):]
+    sh = re.search(r"^```sh\n(.*?)^```", sec, re.S | re.M).group(1)
+    deck = re.search(r"^```lammps floor\n(.*?)^```", sec, re.S | re.M).group(1)
+    py = re.search(r"^```python\n(.*?)^```", sec, re.S | re.M).group(1)
+    monkeypatch.chdir(tmp_path)
+    for line in sh.strip().splitlines():
+        assert cli.main(shlex.split(line)[1:]) == 0
+    out = capsys.readouterr().out
+    assert "on the floor of layer1.data" in out
+    n2 = len(powder.read_positions("layer2.data"))
+    n1 = len(powder.read_positions("layer1.data"))
+    lmp = lammps_slm.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        for cmd in deck.strip().splitlines():
+            lmp.command(cmd)
+        assert lmp.get_natoms() == n1 + n2
+        nl = lmp.extract_setting("nlocal")
+        ids = np.array(lmp.numpy.extract_atom("id")[:nl])
+        typ = np.array(lmp.numpy.extract_atom("type")[:nl])
+        assert sorted(ids.tolist()) == list(range(1, n1 + n2 + 1))
+        assert np.all(typ[ids > n1] == 3) and np.all(typ[ids <= n1] <= 2)
+    finally:
+        lmp.close()
+    exec(compile(py, "doc/powder.md", "exec"), {})
+    second = powder.read_positions("second.data")
+    assert len(second) > 0
+    assert powder.min_spacing(second, (0.1e-3, 0.1e-3)) >= 10e-6 * (1 - 1e-9)
+    # the command's bytes from the data file's (rounded) floor, as the page says
+    again = powder.generate(box=(0.1e-3, 0.1e-3), layer=60e-6, dx=10e-6, diameters=25e-6,
+                            seed=2, floor=powder.read_positions("layer1.data"), atom_type=3)
+    again.write_data("again.data")
+    assert Path("again.data").read_bytes() == Path("layer2.data").read_bytes()
 
 
 def test_hatch_bond_and_fusion_on_constructed_states():
