@@ -221,3 +221,22 @@ def test_powder_multilayer_example(tmp_path):
     assert m["layer2_min_spacing_new_dx"] >= 0.9 and m["layer2_min_spacing_to_layer1_dx"] >= 0.9
     assert all(v["passed"] for v in c.values())
     assert (tmp_path / "multilayer_section.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("extra, option", [
+    (["--type", "3"], "--type"),                                  # --type needs --floor
+    (["--floor", "FLOOR", "--substrate", "20e-6"], "--substrate"),
+    (["--floor", "MISSING.data"], "--floor"),
+])
+def test_cli_floor_bad_input(extra, option, tmp_path, capsys):
+    """slm powder --floor/--type: bad input names the option, exit code 2 (no DEM)."""
+    from lammps_slm import cli
+    f = tmp_path / "floor.data"
+    f.write_text("x\n\n1 atoms\n1 atom types\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\n"
+                 "Atoms # sph\n\n1 1 8020 0 0 5e-6 5e-6 -5e-6\n")
+    extra = [str(f) if e == "FLOOR" else str(tmp_path / e) if e.endswith(".data") else e
+             for e in extra]
+    argv = ["powder", "--box", "1e-4", "1e-4", "--layer", "60e-6", "--dx", "1e-5",
+            "--diameter", "25e-6", "--data", str(tmp_path / "o.data")] + extra
+    assert cli.main(argv) == 2
+    assert capsys.readouterr().err.startswith(f"slm powder: {option} ")

@@ -265,7 +265,8 @@ def main(argv=None):
     # range check and its message instead of argparse's 'expected one argument')
     w._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
     w.add_argument("--box", nargs=2, type=float, required=True, metavar=("LX", "LY"))
-    w.add_argument("--layer", type=float, required=True, help="layer thickness (m)")
+    w.add_argument("--layer", type=float, required=True,
+                   help="layer thickness (m); with --floor the blade's height z (m)")
     w.add_argument("--dx", type=float, required=True, help="SPH lattice spacing (m)")
     w.add_argument("--diameter", type=float, help="one grain size (m)")
     w.add_argument("--range", type=float, nargs=2, metavar=("LOW", "HIGH"),

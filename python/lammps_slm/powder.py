@@ -1078,7 +1078,10 @@ def read_positions(path):
     or xu yu zu) or a data file (Atoms section of style sph or atomic, as write_data
     writes them): the floor of a next layer."""
     from pathlib import Path
-    text = Path(path).read_text()
+    try:
+        text = Path(path).read_text()
+    except OSError as err:
+        raise PowderError("floor", path, f"cannot read it ({err.strerror})") from None
     if text.startswith("ITEM:"):
         from .run import read_dump
         f = read_dump(path)[-1][1]
