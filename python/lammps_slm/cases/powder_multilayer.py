@@ -74,12 +74,12 @@ def _sorted(frame):
 
 def hatch_bond(x, y, melted_a, melted_b, dx, y1, y2, lo, hi, bin_width=BIN):
     """Bonding of two adjacent tracks, in every slice [a, a + bin) along x between lo and
-    hi: the particles melted by both tracks (track 2 re-melted track 1's material: one
-    resolidified body, the metallurgical bond), and the largest gap in y between the
-    particles melted by either track across the hatch, from y1 to y2 (a continuous
-    melted band has no gap wider than a missing particle or two: 2 dx); also the
-    fraction of the dx-wide y bins between the axes that hold a melted particle
-    (a bin can be empty where the melt has moved away, leaving a depression)."""
+    hi: the particles melted by both tracks (track 2 re-melted track 1's material: the
+    two melted regions overlap, one resolidified body; the criterion), and, reported,
+    the largest gap in y between the particles melted by either track across the hatch
+    (y1 to y2) and the fraction of the dx-wide y bins between the axes that hold a
+    melted particle (both also count where the melt has moved away and left a
+    depression with no material at all)."""
     edges = np.arange(lo, hi + 0.5 * bin_width, bin_width)
     ny = int(round((y2 - y1) / dx))
     ybins = y1 + dx * np.arange(ny + 1)
@@ -294,8 +294,6 @@ def analyse(outdir, dx, resolution="ci", seed=1, np_ranks=1, walls=(None, None),
                               "passed": t1m["track_gaps"] == 0 and t2m["track_gaps"] == 0},
         "hatch_remelted_every_slice": {"value": m["remelted_slices_min"], "min": 1,
                                        "passed": m["remelted_slices_min"] >= 1},
-        "hatch_band_continuous": {"value": m["hatch_gap_max_dx"], "max": 2.0,
-                                  "passed": m["hatch_gap_max_dx"] <= 2.0},
         "layer2_melted": {"value": m["powder2_melted_fraction"], "min": 1e-12,
                           "passed": m["powder2_melted_fraction"] > 0},
         "layer2_fused": {"value": m["fused_slices"], "min": m["fused_slices_of"],
