@@ -77,17 +77,24 @@ def test_read_positions(tmp_path):
 
 
 def test_deposit_on_an_uneven_floor(tmp_path):
-    """A layer poured on a substrate with a resolidified bump (0.1 x 0.1 mm, dx = 10 um,
-    25 um grains, blade at 60 um): every new particle on the global lattice, at least
+    """A layer poured on a substrate with a resolidified bump, a spatter droplet and
+    material bulged out of the box (0.1 x 0.1 mm, dx = 10 um, 25 um grains, blade at
+    60 um): the droplet and the bulge are not floor of the pour: every new particle on the global lattice, at least
     0.9 dx from the floor's particles (criterion of issue 6) and dx from each other,
     every kept grain under the blade, the same seed gives the same bytes, and the data
     file reads into a system holding the floor with read_data add append."""
     _granular()
     dx, box = 10e-6, (100e-6, 100e-6)
-    f = _floor(box, dx)
+    # with a spatter droplet high above and material bulged out of the box at x < 0
+    f = np.vstack([_floor(box, dx), [[50e-6, 50e-6, 400e-6]],
+                   [[-12e-6, 50e-6, -5e-6], [-12e-6, 60e-6, -5e-6]]])
     lay = powder.generate(box=box, layer=60e-6, dx=dx, diameters=25e-6, seed=3, floor=f,
                           atom_type=2)
     assert lay.n_grains > 0 and lay.report["dem"]["settled"]
+    # neither is floor of the pour (the droplet would set the insertion height)
+    r = lay.report
+    assert r["floor_detached"] == 1 and r["floor_outside_box"] == 2
+    assert r["floor_surface"]["max"] < 60e-6
     p = lay.positions
     # the substrate's lattice continued (k of either sign): (p/dx - 1/2) whole numbers
     assert np.allclose(p / dx - 0.5, np.round(p / dx - 0.5), atol=1e-9)

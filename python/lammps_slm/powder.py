@@ -889,7 +889,8 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
 
     floor      positions (N x 3, m) of the existing particles, in the first layer's frame
                (x, y on the lattice box (0..lx, 0..ly), periodic for the pour; z = 0 the
-               first substrate's top face). The particles within floor_depth dx below
+               first substrate's top face). Of the particles with a neighbour within
+               1.5 dx and inside the box (to dx/2), the particles within floor_depth dx below
                the lowest column top (columns of dx x dx) within one largest diameter
                around them become frozen DEM spheres of diameter dx (a particle's own
                volume): the grains settle on the real, uneven surface.
@@ -941,7 +942,26 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
                               "existing material's lattice box)")
     box = (lx, ly)
     area = lx * ly
-    surf = floor_surface(fl, box, dx)
+    # the floor of the pour: neither detached particles (no other particle within
+    # 1.5 dx: a spatter droplet is not a surface a grain rests on, and one flown high
+    # would set the insertion height) nor material that bulged out of the box in x or y
+    # by more than dx/2 (wrapped, it would stand at the opposite face); both still
+    # count for the clearance of the new particles
+    from scipy.spatial import cKDTree
+    if len(fl) > 1:
+        nd, _ = cKDTree(fl).query(fl, k=2)
+        attached = nd[:, 1] <= 1.5 * dx
+    else:
+        attached = np.ones(len(fl), bool)
+    inbox = ((fl[:, 0] >= -0.5 * dx) & (fl[:, 0] <= lx + 0.5 * dx)
+             & (fl[:, 1] >= -0.5 * dx) & (fl[:, 1] <= ly + 0.5 * dx))
+    support = fl[attached & inbox]
+    if len(support) == 0:
+        raise PowderError("floor", f"{len(fl)} positions", "no particle inside the box with a "
+                          "neighbour within 1.5 dx")
+    n_detached = int((~attached).sum())
+    n_outside = int((attached & ~inbox).sum())
+    surf = floor_surface(support, box, dx)
     s_min, s_mean, s_max = float(surf.min()), float(surf.mean()), float(surf.max())
     if layer < s_min + S.dmin:
         raise PowderError("layer", layer, f"the blade must be at least the smallest diameter "
@@ -955,10 +975,10 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
     for a in range(-rr, rr + 1):
         for b in range(-rr, rr + 1):
             local = np.minimum(local, np.roll(np.roll(surf, a, axis=0), b, axis=1))
-    ci = np.minimum((_wrap(fl[:, 0].copy(), lx) / dx).astype(int), nx - 1)
-    cj = np.minimum((_wrap(fl[:, 1].copy(), ly) / dx).astype(int), ny - 1)
-    fz = fl[:, 2] + 0.5 * dx >= local[cj, ci] - floor_depth * dx
-    obst = fl[fz].copy()
+    ci = np.minimum((_wrap(support[:, 0].copy(), lx) / dx).astype(int), nx - 1)
+    cj = np.minimum((_wrap(support[:, 1].copy(), ly) / dx).astype(int), ny - 1)
+    fz = support[:, 2] + 0.5 * dx >= local[cj, ci] - floor_depth * dx
+    obst = support[fz].copy()
     obst[:, 0] = _wrap(obst[:, 0], lx)
     obst[:, 1] = _wrap(obst[:, 1], ly)
     # grains for a bed from the mean floor top to layer + overfill d_max at 0.62
@@ -977,7 +997,6 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
     c_all[:, 1] = _wrap(c_all[:, 1], ly)
     ov_max, ov_pairs = overlaps(c_all, d_all, box)
     # grain-floor overlap (of the grain's diameter): a grain sitting on frozen spheres
-    from scipy.spatial import cKDTree
     zb = min(float(fl[:, 2].min()), float(c_all[:, 2].min())) - 2 * S.dmax
     zspan = max(float(fl[:, 2].max()), float(c_all[:, 2].max())) - zb + 4 * S.dmax
 
@@ -1049,6 +1068,7 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
                 "lattice": [int(round(lx / dx)), int(round(ly / dx))]},
         "floor_surface": {"min": s_min, "mean": s_mean, "max": s_max},
         "floor_obstacles": int(len(obst)),
+        "floor_detached": n_detached, "floor_outside_box": n_outside,
         "types": {str(atom_type): "powder of this layer"},
         "mass": density * dx ** 3,
         "n_particles": int(len(ppos)), "n_grains": int(len(kc)), "n_poured": int(n),
