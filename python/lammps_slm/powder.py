@@ -1005,7 +1005,7 @@ def deposit(floor, box, layer, dx, diameters, seed, law="diameter", density=DENS
         return cKDTree(q, boxsize=[lx, ly, 2 * zspan]), q
     ftree, _ = tree_of(fl)
     _, cq = tree_of(c_all)
-    dist, _ = ftree.query(cq, k=1)
+    dist, _ = tree_of(obst)[0].query(cq, k=1)          # the DEM's own floor contacts
     floor_ov = float(max(0.0, np.max((0.5 * d_all + 0.5 * dx - dist) / d_all)))
     top_all = c_all[:, 2] + 0.5 * d_all
     keep = top_all <= layer * (1 + 1e-12) if layer > 0 else top_all <= layer
