@@ -86,7 +86,8 @@ def test_deposit_on_an_uneven_floor(tmp_path):
     _granular()
     dx, box = 10e-6, (100e-6, 100e-6)
     # with a spatter droplet high above and material bulged out of the box at x < 0
-    f = np.vstack([_floor(box, dx), [[50e-6, 50e-6, 400e-6]],
+    base = _floor(box, dx)
+    f = np.vstack([base, [[50e-6, 50e-6, 400e-6]],
                    [[-12e-6, 50e-6, -5e-6], [-12e-6, 60e-6, -5e-6]]])
     lay = powder.generate(box=box, layer=60e-6, dx=dx, diameters=25e-6, seed=3, floor=f,
                           atom_type=2)
@@ -110,7 +111,7 @@ def test_deposit_on_an_uneven_floor(tmp_path):
     powder.generate(box=box, layer=60e-6, dx=dx, diameters=25e-6, seed=3, floor=f,
                     atom_type=2).write_data(b)
     assert hashlib.sha256(a.read_bytes()).digest() == hashlib.sha256(b.read_bytes()).digest()
-    # the floor as a system, then the new layer appended
+    # the floor as a system (the particles inside the box), then the new layer appended
     import lammps_slm
     lmp = lammps_slm.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
@@ -118,14 +119,14 @@ def test_deposit_on_an_uneven_floor(tmp_path):
                   f"region box block 0 {box[0]} 0 {box[1]} {-4 * dx} {70e-6}",
                   "create_box 2 box", f"mass * {8020 * dx ** 3}"]:
             lmp.command(c)
-        for x, y, z in f:
+        for x, y, z in base:
             lmp.command(f"create_atoms 1 single {float(x)!r} {float(y)!r} {float(z)!r} units box")
         lmp.command(f"read_data {a} add append")
-        assert lmp.get_natoms() == len(f) + lay.n_particles
+        assert lmp.get_natoms() == len(base) + lay.n_particles
         ids = np.array(lmp.numpy.extract_atom("id")[:lmp.extract_setting("nlocal")])
         typ = np.array(lmp.numpy.extract_atom("type")[:lmp.extract_setting("nlocal")])
-        assert ids.max() == len(f) + lay.n_particles
-        assert np.all(typ[ids > len(f)] == 2)
+        assert ids.max() == len(base) + lay.n_particles
+        assert np.all(typ[ids > len(base)] == 2)
     finally:
         lmp.close()
 
