@@ -71,7 +71,8 @@ def test_powder_track_coarse(tmp_path, resolution):
         pytest.skip("this LAMMPS has no GRANULAR package (powder generation needs it)")
     res = powder_track.run(resolution=resolution, np_ranks=2, outdir=tmp_path, plot=True)
     m = res["metrics"]
-    assert m["t_end_s"] == pytest.approx(0.7e-3, rel=1e-9)
+    # the run ends on the first step at or after 0.7 ms (the time step is below 1 us)
+    assert 0.7e-3 * (1 - 1e-12) <= m["t_end_s"] < 0.7e-3 + 1e-6
     assert m["energy_residual_rel"] <= 0.01
     assert m["lost_particles"] == 0
     assert m["powder_melted_fraction"] > 0.0

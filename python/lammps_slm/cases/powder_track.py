@@ -144,10 +144,10 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
     h = np.loadtxt(outdir / "track.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
-    t_end = float(hist["time"][-1])
     snaps = sorted(outdir.glob("track.dump.*us"), key=lambda p: int(re.findall(r"(\d+)us$", p.name)[0]))
     ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
     end = read_dump(snaps[-1])[-1][1]
+    t_end = float(end["time"])    # the end state's time (the history has every 10th step)
     yc = 0.5 * layer.box[1]
     x_beam = X0 + SPEED * t_end
     tm, _ = track_metrics(end, ids, peak, dx, x_beam, yc)
