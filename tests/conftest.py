@@ -55,6 +55,26 @@ def block(n=6, dx=1e-4, boundary="p p p", dim=3, rho=7200):
     return cmds
 
 
+def deck_commands(block, strip_comments=False):
+    """LAMMPS input lines of a deck text: a line ending in '&' continues on the next
+    one. strip_comments: drop '#' comments first (for decks whose comments follow a
+    continuation; not for decks with '#' inside quotes)."""
+    out, cur = [], ""
+    for line in block.splitlines():
+        s = line.rstrip()
+        if strip_comments:
+            s = line.split("#", 1)[0].rstrip() if not line.lstrip().startswith("#") else ""
+        if s.endswith("&"):
+            cur += s[:-1] + " "
+            continue
+        cur += s
+        if cur.strip():
+            out.append(cur)
+        cur = ""
+    assert not cur.strip(), "deck ends with a continuation line"
+    return out
+
+
 def run_lines(lmp, lines):
     for line in lines:
         lmp.command(line)

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 import lammps_slm
+from conftest import deck_commands
 
 DOC = Path(__file__).resolve().parents[1] / "doc"
 FENCE = re.compile(r"^```lammps[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
@@ -28,22 +29,6 @@ def doc_blocks():
     return blocks
 
 
-def commands(block):
-    """LAMMPS input lines: a line ending in '&' continues on the next one."""
-    out, cur = [], ""
-    for line in block.splitlines():
-        s = line.rstrip()
-        if s.endswith("&"):
-            cur += s[:-1] + " "
-            continue
-        cur += s
-        if cur.strip():
-            out.append(cur)
-        cur = ""
-    assert not cur.strip(), "deck ends with a continuation line"
-    return out
-
-
 BLOCKS = doc_blocks()
 
 
@@ -58,7 +43,7 @@ def test_doc_deck_runs(block, tmp_path, monkeypatch):
     lmp = lammps_slm.lammps()
     try:
         t0 = time.time()
-        for cmd in commands(block):
+        for cmd in deck_commands(block):
             try:
                 lmp.command(cmd)
             except Exception as err:

@@ -18,6 +18,8 @@ import pytest
 from scipy import stats
 from scipy.spatial import cKDTree
 
+from conftest import deck_commands
+
 import lammps_slm
 from lammps_slm import cli, powder
 
@@ -377,7 +379,7 @@ def test_doc_example_runs(tmp_path, monkeypatch, capsys):
     report = json.loads(Path("powder.json").read_text())
     lmp = lammps_slm.lammps()
     try:
-        for cmd in _commands(deck):
+        for cmd in deck_commands(deck, strip_comments=True):
             lmp.command(cmd)
         assert lmp.get_natoms() == report["n_particles"]
         assert lmp.extract_global("ntimestep") > 0
@@ -386,20 +388,6 @@ def test_doc_example_runs(tmp_path, monkeypatch, capsys):
     exec(compile(py, "doc/powder.md", "exec"), {})
     assert sha("api.data") == sha("powder.data")
     assert sha("api.json") == sha("powder.json")
-
-
-def _commands(block):
-    out, cur = [], ""
-    for line in block.splitlines():
-        s = line.split("#", 1)[0].rstrip() if not line.lstrip().startswith("#") else ""
-        if s.endswith("&"):
-            cur += s[:-1] + " "
-            continue
-        cur += s
-        if cur.strip():
-            out.append(cur)
-        cur = ""
-    return out
 
 
 @needs_granular

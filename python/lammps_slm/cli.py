@@ -185,13 +185,7 @@ def cmd_powder(a):
         print(f"solid fraction {layer.layer_fraction:.4f} (floor's mean top to the blade); "
               f"min spacing {layer.min_spacing_new / a.dx:.3f} dx (new), "
               f"{layer.min_spacing_floor / a.dx:.3f} dx (to the floor)")
-        print(f"largest DEM overlap {layer.overlap_max:.2e} of a diameter; "
-              f"DEM {layer.timings['dem_s']:.1f} s, total {layer.timings['total_s']:.1f} s")
-        print(f"data file {a.data} (read_data {a.data} add append)")
-        if a.json:
-            layer.write_json(a.json)
-            print(f"report {a.json}")
-        return 0
+        return _powder_tail(a, layer, f" (read_data {a.data} add append)")
     print(f"{layer.n_grains} grains ({layer.report['n_poured']} poured), "
           f"{layer.n_particles} particles ({layer.n_substrate} substrate, {layer.n_powder} powder)")
     pf, bp = layer.packing_fraction, layer.report["bed_packing_fraction"]
@@ -199,9 +193,14 @@ def cmd_powder(a):
           + (f"window {pf:.4f}, " if pf is not None else "")
           + ("settled bed " + (f"{bp:.4f}" if bp is not None else
                                  "n/a (bed shallower than 3 diameters)")))
+    return _powder_tail(a, layer, "")
+
+
+def _powder_tail(a, layer, how):
+    """The last lines of 'slm powder' (a layer or a deposit): DEM figures, files."""
     print(f"largest DEM overlap {layer.overlap_max:.2e} of a diameter; "
           f"DEM {layer.timings['dem_s']:.1f} s, total {layer.timings['total_s']:.1f} s")
-    print(f"data file {a.data}")
+    print(f"data file {a.data}{how}")
     if a.json:
         layer.write_json(a.json)
         print(f"report {a.json}")
