@@ -77,6 +77,19 @@ def test_marangoni_layer(tmp_path):
 
 
 @pytest.mark.mpi
+@pytest.mark.verification
+def test_oscillating_drop(tmp_path):
+    """2-D drop (R = 20 dx) released as an ellipse at rest: the mode-2 period within
+    5 % of Rayleigh-Lamb's 2 pi sqrt(rho R^3/(6 sigma)) (issue 4), from a damped-cosine
+    fit that describes the signal (misfit below 5 %) and decays (damping > 0)."""
+    m = verify("oscillating_drop", tmp_path, np_=1)["metrics"]    # 1260 particles: 1 rank
+    assert abs(m["period_rel_error"]) <= 0.05
+    assert abs(m["period_zero_crossings"] / m["period_exact"] - 1.0) <= 0.05
+    assert m["fit_rel_misfit"] < 0.05
+    assert m["damping_rate"] > 0
+
+
+@pytest.mark.mpi
 def test_flat_surface_stays_at_rest(tmp_path):
     """A periodic liquid layer on a solid floor settling under gravity: surface
     tension on a flat surface adds no force (kappa = 0, no self-acceleration), so

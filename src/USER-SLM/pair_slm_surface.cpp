@@ -23,7 +23,7 @@ using namespace LAMMPS_NS;
 
 namespace {
 enum { STAGE_COLOUR = 0, STAGE_SURFACE, STAGE_SPREAD };
-constexpr int NFWD = 5;    // n (3), the surface flag and |grad C|
+constexpr int NFWD = 8;    // n (3), the surface flag, |grad C| and the curvature's normal (3)
 
 // a liquid surface particle: a reliable normal of the liquid's surface, and one that
 // takes part in the curvature and its averages (a hub state row)
@@ -35,10 +35,10 @@ inline bool liquid_surface(const double *s)
 
 PairSLMSurface::PairSLMSurface(LAMMPS *lmp) :
     PairSLM(lmp, "slm/surface"), threshold(0.95), balanced(1), corrected(1),
-    tangent(1), ca(nullptr), sb(nullptr), sd(nullptr), nmax(0), stage(STAGE_COLOUR)
+    tangent(1), normal_corrected(1), max_turn(0.0), ca(nullptr), sb(nullptr), sd(nullptr), nmax(0), stage(STAGE_COLOUR)
 {
   comm_forward = NFWD;
-  comm_reverse = NSB;
+  comm_reverse = std::max<int>(std::max<int>(NSB, NCA_SUM), NSD - SD_AW);
 }
 
 PairSLMSurface::~PairSLMSurface()
@@ -51,6 +51,7 @@ PairSLMSurface::~PairSLMSurface()
 /* ----------------------------------------------------------------------
    pair_style slm/surface [threshold C] [delta balanced|plain]
                           [curvature tangent|morris] [gradient corrected|plain|surface]
+                          [normal corrected|plain] [normal_turn DEG]
 ------------------------------------------------------------------------- */
 
 void PairSLMSurface::settings(int narg, char **arg)
@@ -60,6 +61,8 @@ void PairSLMSurface::settings(int narg, char **arg)
   balanced = 1;
   corrected = 1;
   tangent = 1;
+  normal_corrected = 1;
+  max_turn = 1.0 * M_PI / 180.0;
   int iarg = 0;
   while (iarg < narg) {
     const std::string kw = arg[iarg];
@@ -74,6 +77,14 @@ void PairSLMSurface::settings(int narg, char **arg)
     } else if (kw == "curvature") {
       if (!v) error->all(FLERR, "{}: keyword curvature needs a value", ctx);
       tangent = SLM::choice(lmp, ctx, kw, v, {"morris", "tangent"});
+    } else if (kw == "normal") {
+      if (!v) error->all(FLERR, "{}: keyword normal needs a value", ctx);
+      normal_corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected"});
+    } else if (kw == "normal_turn") {
+      const double deg = SLM::number(lmp, ctx, kw, v);
+      if (!(deg >= 0.0 && deg <= 90.0))
+        error->all(FLERR, "{}: keyword normal_turn value {} must be in [0,90] degrees", ctx, v);
+      max_turn = deg * M_PI / 180.0;
     } else if (kw == "gradient") {
       if (!v) error->all(FLERR, "{}: keyword gradient needs a value", ctx);
       corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected", "surface"});
@@ -180,16 +191,21 @@ void PairSLMSurface::compute(int eflag, int vflag)
       if (Vj == 0.0) continue;
       const double r = std::sqrt(rsq);
       const double W = kern.w(r), wr = kern.dwdr_over_r(r);
+      // the moment term is the same seen from either end
+      const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
+                           -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
       ci[CA_C] += Vj * W;
       ci[CA_GX] += Vj * wr * dx;
       ci[CA_GY] += Vj * wr * dy;
       ci[CA_GZ] += Vj * wr * dz;
+      for (int k = 0; k < 6; k++) ci[CA_MXX + k] += Vj * m[k];
       if (newton_pair || j < nlocal) {
         double *cj = ca[j];
         cj[CA_C] += Vi * W;
         cj[CA_GX] -= Vi * wr * dx;
         cj[CA_GY] -= Vi * wr * dy;
         cj[CA_GZ] -= Vi * wr * dz;
+        for (int k = 0; k < 6; k++) cj[CA_MXX + k] += Vi * m[k];
       }
     }
   }
@@ -208,6 +224,15 @@ void PairSLMSurface::compute(int eflag, int vflag)
     s[FixSLM::COL_NX] = c[CA_GX] * ig;
     s[FixSLM::COL_NY] = c[CA_GY] * ig;
     s[FixSLM::COL_NZ] = c[CA_GZ] * ig;
+    // the curvature's normal (normal corrected): along M^-1 grad C, the first-order
+    // consistent gradient, whose direction does not lean toward the lattice axes
+    // when the lattice under the surface is strained (an oscillating drop's is, by
+    // about 10 %: the plain normals then miss 10-20 % of the mode-2 curvature).  The
+    // force keeps the direction of grad C: that is the direction in which the
+    // pressure pushes a surface particle out, which the force must balance.
+    double gn[3] = {c[CA_GX], c[CA_GY], c[CA_GZ]};
+    if (normal_corrected && g > 0.0) SLM::solve_moment(domain->dimension, c + CA_MXX, c + CA_GX, gn);
+    SLM::limit_normal(s + FixSLM::COL_NX, gn, max_turn, ca[i] + CA_KX);
     s[FixSLM::COL_DELTA] = g;    // |grad C| until the force loop turns it into the delta
     s[FixSLM::COL_KAPPA] = 0.0;
   }
@@ -241,17 +266,12 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const double r = std::sqrt(rsq);
       const double W = kern.w(r), wr = kern.dwdr_over_r(r);
       // (n_j - n_i).grad_i W and (T_j - T_i) grad_i W serve both ends of the pair
-      const double dn = wr *
-          ((sj[FixSLM::COL_NX] - si[FixSLM::COL_NX]) * dx +
-           (sj[FixSLM::COL_NY] - si[FixSLM::COL_NY]) * dy +
-           (sj[FixSLM::COL_NZ] - si[FixSLM::COL_NZ]) * dz);
+      const double *ni = ca[i] + CA_KX, *nj = ca[j] + CA_KX;
+      const double dn = wr * ((nj[0] - ni[0]) * dx + (nj[1] - ni[1]) * dy + (nj[2] - ni[2]) * dz);
       const double dT = (tk[FixSLM::NTK * j + FixSLM::TK_T] - Ti) * wr;
-      const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
-                           -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
       // tangential parts P r_ij = r_ij - (n.r_ij) n seen from either end
       double qi = 0.0, pri = 0.0, qj = 0.0, prj = 0.0;
       if (li && lj && (tangent || corrected == 2)) {
-        const double *ni = si + FixSLM::COL_NX, *nj = sj + FixSLM::COL_NX;
         const double dnx = nj[0] - ni[0], dny = nj[1] - ni[1], dnz = nj[2] - ni[2];
         const double dnr = dnx * dx + dny * dy + dnz * dz;
         const double nir = ni[0] * dx + ni[1] * dy + ni[2] * dz;
@@ -281,7 +301,6 @@ void PairSLMSurface::compute(int eflag, int vflag)
         b[SB_TX] += V * dT * dx;
         b[SB_TY] += V * dT * dy;
         b[SB_TZ] += V * dT * dz;
-        for (int k = 0; k < 6; k++) b[SB_MXX + k] += V * m[k];
       };
       if (li) add(bi, Vj, qi, pri);
       if (lj && (newton_pair || j < nlocal)) add(sb[j], Vi, qj, prj);
@@ -314,7 +333,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
     if (dsdT == 0.0) continue;
     const double plain[3] = {b[SB_TX], b[SB_TY], b[SB_TZ]};
     double gT[3] = {plain[0], plain[1], plain[2]};
-    if (corrected == 1) SLM::solve_moment(dim, b + SB_MXX, plain, gT);
+    if (corrected == 1) SLM::solve_moment(dim, ca[i] + CA_MXX, plain, gT);
     if (corrected == 2) {
       // sum_j V_j (T_j - T_i) grad W over surface neighbours = QDEN/(dim-1) grad_s T
       // for a tangential gradient (QDEN = sum_j V_j |P r_ij|^2 (-W'/r), isotropic in
@@ -412,7 +431,7 @@ int PairSLMSurface::pack_reverse_comm(int n, int first, double *buf)
       for (int k = SD_AW; k < NSD; k++) buf[m++] = sd[i][k];
   } else if (stage == STAGE_COLOUR) {
     for (int i = first; i < first + n; i++)
-      for (int k = 0; k < NCA; k++) buf[m++] = ca[i][k];
+      for (int k = 0; k < NCA_SUM; k++) buf[m++] = ca[i][k];
   } else {
     for (int i = first; i < first + n; i++)
       for (int k = 0; k < NSB; k++) buf[m++] = sb[i][k];
@@ -428,7 +447,7 @@ void PairSLMSurface::unpack_reverse_comm(int n, int *list, double *buf)
       for (int k = SD_AW; k < NSD; k++) sd[list[i]][k] += buf[m++];
   } else if (stage == STAGE_COLOUR) {
     for (int i = 0; i < n; i++)
-      for (int k = 0; k < NCA; k++) ca[list[i]][k] += buf[m++];
+      for (int k = 0; k < NCA_SUM; k++) ca[list[i]][k] += buf[m++];
   } else {
     for (int i = 0; i < n; i++)
       for (int k = 0; k < NSB; k++) sb[list[i]][k] += buf[m++];
@@ -453,6 +472,7 @@ int PairSLMSurface::pack_forward_comm(int n, int *list, double *buf, int, int *)
     buf[m++] = s[FixSLM::COL_NZ];
     buf[m++] = s[FixSLM::COL_SURF];
     buf[m++] = s[FixSLM::COL_DELTA];
+    for (int d = 0; d < 3; d++) buf[m++] = ca[list[i]][CA_KX + d];
   }
   return m;
 }
@@ -473,6 +493,7 @@ void PairSLMSurface::unpack_forward_comm(int n, int first, double *buf)
     s[FixSLM::COL_NZ] = buf[m++];
     s[FixSLM::COL_SURF] = buf[m++];
     s[FixSLM::COL_DELTA] = buf[m++];
+    for (int d = 0; d < 3; d++) ca[i][CA_KX + d] = buf[m++];
   }
 }
 

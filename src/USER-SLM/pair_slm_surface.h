@@ -29,9 +29,11 @@ class PairSLMSurface : public PairSLM {
   void unpack_reverse_comm(int, int *, double *) override;
 
   // colour sums (pass 1) and surface sums (pass 2), owned + ghost
-  enum { CA_C = 0, CA_GX, CA_GY, CA_GZ, NCA };
-  enum { SB_KNUM = 0, SB_KDEN, SB_QNUM, SB_QDEN, SB_TX, SB_TY, SB_TZ, SB_MXX, SB_MYY, SB_MZZ, SB_MXY, SB_MXZ,
-         SB_MYZ, SB_UX, SB_UY, SB_UZ, NSB };
+  // (CA_M*: the moment matrix M = -sum_j V_j W'/r r_ij r_ij over all neighbours;
+  // the sums end at NCA_SUM; CA_K*: the unit normal the curvature is taken of)
+  enum { CA_C = 0, CA_GX, CA_GY, CA_GZ, CA_MXX, CA_MYY, CA_MZZ, CA_MXY, CA_MXZ, CA_MYZ, NCA_SUM,
+         CA_KX = NCA_SUM, CA_KY, CA_KZ, NCA };
+  enum { SB_KNUM = 0, SB_KDEN, SB_QNUM, SB_QDEN, SB_TX, SB_TY, SB_TZ, SB_UX, SB_UY, SB_UZ, NSB };
   // kappa and grad_s sigma of flagged particles (forward), and their Shepard sums
   // over the flagged neighbours (reverse): weight, kappa, grad_s sigma
   enum { SD_K = 0, SD_GX, SD_GY, SD_GZ, SD_AW, SD_AK, SD_AGX, SD_AGY, SD_AGZ, NSD };
@@ -42,6 +44,8 @@ class PairSLMSurface : public PairSLM {
   int corrected;             // grad T on surface particles: 0 plain, 1 corrected (moment
                              // matrix), 2 surface (from the surface particles only)
   int tangent;               // curvature: tangential moment, moved to the surface (else Morris)
+  int normal_corrected;      // curvature of the normal along M^-1 grad C (else grad C)
+  double max_turn;           // largest turn of the corrected normal from grad C (rad)
   double **ca, **sb, **sd;
   std::vector<std::vector<double>> ctab;    // per type: flat-surface colours by layer
   std::vector<double> dxt;                   // per type: lattice spacing (m/rho0)^(1/dim)

@@ -95,6 +95,32 @@ inline bool solve_moment(int dim, const double *M6, const double *b, double *g)
   return true;
 }
 
+// unit normal k along g, turned from the unit normal n by at most max_turn
+// (radians): the kernel-gradient correction of a normal is a small turn where the
+// lattice is merely strained; a larger one comes from an irregular, poorly
+// supported neighbourhood, where it would feed back on the particles' positions
+inline void limit_normal(const double *n, const double *g, double max_turn, double *k)
+{
+  const double gl = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  const double nl = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+  if (!(gl > 0.0) || !(nl > 0.0)) {
+    for (int d = 0; d < 3; d++) k[d] = nl > 0.0 ? n[d] : 0.0;
+    return;
+  }
+  for (int d = 0; d < 3; d++) k[d] = g[d] / gl;
+  const double c = n[0] * k[0] + n[1] * k[1] + n[2] * k[2];
+  if (c >= std::cos(max_turn)) return;
+  // k = cos(max_turn) n + sin(max_turn) t, t the unit part of k normal to n
+  double t[3] = {k[0] - c * n[0], k[1] - c * n[1], k[2] - c * n[2]};
+  const double tl = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+  if (!(tl > 0.0)) {    // k opposite to n: no direction to turn in, keep n
+    for (int d = 0; d < 3; d++) k[d] = n[d];
+    return;
+  }
+  const double cm = std::cos(max_turn), sm = std::sin(max_turn) / tl;
+  for (int d = 0; d < 3; d++) k[d] = cm * n[d] + sm * t[d];
+}
+
 }    // namespace SLM
 
 #endif
