@@ -83,6 +83,16 @@ def test_gradient_correction_solve(measured):
     assert measured["moment_solve_error"] <= 1e-12
 
 
+def test_normal_limiter(measured):
+    # a turn below the 1-degree cap passes unchanged; a 90-degree one is cut to the
+    # cap, in the plane of the two normals, at unit length; an opposite one keeps n
+    assert abs(measured["limit_small_turn_deg"] - 0.5) <= 1e-9
+    assert abs(measured["limit_large_turn_deg"] - 1.0) <= 1e-9
+    assert measured["limit_large_plane_error"] <= 1e-14
+    assert measured["limit_large_norm_error"] <= 1e-14
+    assert measured["limit_opposite_z"] == 1.0
+
+
 def test_branch_free_kernel_derivative(measured):
     # dwdr_inside (used in the slm/flow pair loop) equals dwdr on [0, 2h) to round-off
     assert measured["kernel_dwdr_inside_error"] <= 1e-14

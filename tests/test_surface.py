@@ -188,11 +188,11 @@ def test_surface_columns_from_python(lmp):
 
 
 def test_surface_decks_keep_paper_h_and_take_variables():
-    """The four surface-tension decks take h/dx and the colour threshold as deck
-    variables (`hfac`, `threshold`) with the paper's 1.5 and the pair style's default
-    0.95: no h in 1.5-1.7 dx, with any threshold in 0.85-0.97, meets every issue-4
-    criterion (doc/verification.md, oscillating drop). Their slm verify cases pass
-    extra deck variables on (--var)."""
+    """The four surface-tension decks take h/dx, the colour threshold and the
+    curvature normal as deck variables (`hfac`, `threshold`, `normal`) with the
+    paper's 1.5, and the pair style's defaults 0.95 and corrected, with which every
+    issue-4 criterion is met (doc/verification.md, oscillating drop). Their slm verify
+    cases pass extra deck variables on (--var)."""
     import re
     from lammps_slm.cases import CASES
     for name in ("static_drop", "square_droplet", "marangoni_layer", "oscillating_drop"):
@@ -202,4 +202,6 @@ def test_surface_decks_keep_paper_h_and_take_variables():
         assert re.search(r"^variable\s+threshold\s+index\s+0\.95\s", text, re.M), name
         assert "h $(v_hfac*v_dx)" in text, name
         assert "slm/surface threshold ${threshold}" in text, name
+        assert re.search(r"^variable\s+normal\s+index\s+corrected\s", text, re.M), name
+        assert "normal ${normal}" in text, name
         assert getattr(mod, "DECK_VARIABLES", False), name

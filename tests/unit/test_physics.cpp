@@ -197,6 +197,23 @@ int main()
   std::printf("moment_solve_error %.6e\n",
               std::max({std::fabs(g[0] - g0[0]), std::fabs(g[1] - g0[1]), std::fabs(g[2] - g0[2])}));
 
+  // normal limiter: a small turn passes unchanged, a large one is cut to the cap
+  // in the plane of the two normals, an opposite one leaves n
+  {
+    const double n[3] = {0.0, 0.0, 1.0}, cap = 1.0 * M_PI / 180.0;
+    const double small[3] = {2.0 * std::sin(0.5 * cap), 0.0, 2.0 * std::cos(0.5 * cap)};
+    const double large[3] = {3.0, 4.0, 0.0}, opposite[3] = {0.0, 0.0, -2.0};
+    double k[3];
+    SLM::limit_normal(n, small, cap, k);
+    std::printf("limit_small_turn_deg %.12f\n", std::acos(k[2]) * 180.0 / M_PI);
+    SLM::limit_normal(n, large, cap, k);
+    std::printf("limit_large_turn_deg %.12f\n", std::acos(k[2]) * 180.0 / M_PI);
+    std::printf("limit_large_plane_error %.3e\n", std::fabs(4.0 * k[0] - 3.0 * k[1]));
+    std::printf("limit_large_norm_error %.3e\n", std::fabs(std::sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]) - 1.0));
+    SLM::limit_normal(n, opposite, cap, k);
+    std::printf("limit_opposite_z %.12f\n", k[2]);
+  }
+
   // laser: the erf footprint integral against a midpoint sum of the Gaussian, and the
   // volume integral of Q_L over a half space, (1 - K) P
   {
