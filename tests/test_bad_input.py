@@ -113,7 +113,11 @@ CASES.update({
     # --- pair slm/conduction
     "pair_no_hub": ([], PAIR + ["run 0"], ["slm/conduction", "requires fix slm"]),
     "pair_args": ([HUB], ["pair_style slm/conduction 2.0"],
-                  ["slm/conduction", "no arguments", "'2.0'"]),
+                  ["slm/conduction", "unknown keyword", "'2.0'"]),
+    "pair_surface_unknown": ([HUB], ["pair_style slm/conduction surface mirror"],
+                             ["slm/conduction", "surface", "'mirror'", "none or image"]),
+    "pair_surface_no_value": ([HUB], ["pair_style slm/conduction surface"],
+                              ["slm/conduction", "surface", "needs a value"]),
     "pair_coeff_types": ([HUB, "pair_style slm/conduction"], ["pair_coeff 1 1"],
                          ["slm/conduction", "pair_coeff * *", "'1 1'"]),
     "pair_coeff_cutoff_type": ([HUB, "pair_style slm/conduction"], ["pair_coeff * * far"],

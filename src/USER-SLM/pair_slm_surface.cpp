@@ -22,8 +22,8 @@
 using namespace LAMMPS_NS;
 
 namespace {
-enum { STAGE_COLOUR = 0, STAGE_SURFACE, STAGE_SPREAD };
-constexpr int NFWD = 8;    // n (3), the surface flag, |grad C| and the curvature's normal (3)
+enum { STAGE_COLOUR = 0, STAGE_MOMENT, STAGE_SURFACE, STAGE_SPREAD };
+constexpr int NFWD = 5;    // n (3), the surface flag and |grad C| (the curvature's normal: 3)
 
 // a liquid surface particle: a reliable normal of the liquid's surface, and one that
 // takes part in the curvature and its averages (a hub state row)
@@ -38,7 +38,7 @@ PairSLMSurface::PairSLMSurface(LAMMPS *lmp) :
     tangent(1), normal_corrected(1), max_turn(0.0), ca(nullptr), sb(nullptr), sd(nullptr), nmax(0), stage(STAGE_COLOUR)
 {
   comm_forward = NFWD;
-  comm_reverse = std::max<int>(std::max<int>(NSB, NCA_SUM), NSD - SD_AW);
+  comm_reverse = std::max<int>(std::max<int>(NSB, CA_KX - CA_MXX), NSD - SD_AW);
 }
 
 PairSLMSurface::~PairSLMSurface()
@@ -191,21 +191,16 @@ void PairSLMSurface::compute(int eflag, int vflag)
       if (Vj == 0.0) continue;
       const double r = std::sqrt(rsq);
       const double W = kern.w(r), wr = kern.dwdr_over_r(r);
-      // the moment term is the same seen from either end
-      const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
-                           -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
       ci[CA_C] += Vj * W;
       ci[CA_GX] += Vj * wr * dx;
       ci[CA_GY] += Vj * wr * dy;
       ci[CA_GZ] += Vj * wr * dz;
-      for (int k = 0; k < 6; k++) ci[CA_MXX + k] += Vj * m[k];
       if (newton_pair || j < nlocal) {
         double *cj = ca[j];
         cj[CA_C] += Vi * W;
         cj[CA_GX] -= Vi * wr * dx;
         cj[CA_GY] -= Vi * wr * dy;
         cj[CA_GZ] -= Vi * wr * dz;
-        for (int k = 0; k < 6; k++) cj[CA_MXX + k] += Vi * m[k];
       }
     }
   }
@@ -224,17 +219,56 @@ void PairSLMSurface::compute(int eflag, int vflag)
     s[FixSLM::COL_NX] = c[CA_GX] * ig;
     s[FixSLM::COL_NY] = c[CA_GY] * ig;
     s[FixSLM::COL_NZ] = c[CA_GZ] * ig;
-    // the curvature's normal (normal corrected): along M^-1 grad C, the first-order
-    // consistent gradient, whose direction does not lean toward the lattice axes
-    // when the lattice under the surface is strained (an oscillating drop's is, by
-    // about 10 %: the plain normals then miss 10-20 % of the mode-2 curvature).  The
-    // force keeps the direction of grad C: that is the direction in which the
-    // pressure pushes a surface particle out, which the force must balance.
-    double gn[3] = {c[CA_GX], c[CA_GY], c[CA_GZ]};
-    if (normal_corrected && g > 0.0) SLM::solve_moment(domain->dimension, c + CA_MXX, c + CA_GX, gn);
-    SLM::limit_normal(s + FixSLM::COL_NX, gn, max_turn, ca[i] + CA_KX);
     s[FixSLM::COL_DELTA] = g;    // |grad C| until the force loop turns it into the delta
     s[FixSLM::COL_KAPPA] = 0.0;
+  }
+  comm->forward_comm(this);
+
+  // --- pass 1b: the moment matrix M = -sum_j V_j W'/r r_ij r_ij of the liquid
+  // surface particles (over all their neighbours), for their corrected normals and
+  // grad T
+  const int dim = domain->dimension;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double Vi = vol(i);
+    if (Vi == 0.0) continue;
+    const bool li = liquid_surface(state[i]);
+    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const bool lj = liquid_surface(state[j]);
+      if (!li && !lj) continue;
+      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || rsq == 0.0) continue;
+      const double Vj = vol(j);
+      if (Vj == 0.0) continue;
+      const double wr = kern.dwdr_over_r(std::sqrt(rsq));
+      // the moment term is the same seen from either end
+      const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
+                           -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
+      if (li)
+        for (int k = 0; k < 6; k++) ca[i][CA_MXX + k] += Vj * m[k];
+      if (lj && (newton_pair || j < nlocal))
+        for (int k = 0; k < 6; k++) ca[j][CA_MXX + k] += Vi * m[k];
+    }
+  }
+  stage = STAGE_MOMENT;
+  if (newton_pair) comm->reverse_comm(this);
+  // the curvature's normal (normal corrected): along M^-1 grad C, the first-order
+  // consistent gradient, whose direction does not lean toward the lattice axes when
+  // the lattice under the surface is strained (an oscillating drop's is, by about
+  // 10 %: the plain normals then miss 10-20 % of the mode-2 curvature).  The force
+  // keeps the direction of grad C: that is the direction in which the pressure pushes
+  // a surface particle out, which the force must balance.
+  for (int i = 0; i < nlocal; i++) {
+    const double *c = ca[i];
+    const double *s = state[i];
+    double gn[3] = {c[CA_GX], c[CA_GY], c[CA_GZ]};
+    if (normal_corrected && liquid_surface(s)) SLM::solve_moment(dim, c + CA_MXX, c + CA_GX, gn);
+    SLM::limit_normal(s + FixSLM::COL_NX, gn, max_turn, ca[i] + CA_KX);
   }
   comm->forward_comm(this);
 
@@ -310,7 +344,6 @@ void PairSLMSurface::compute(int eflag, int vflag)
   if (newton_pair) comm->reverse_comm(this);
 
   // --- curvature and surface gradient of sigma of the flagged particles
-  const int dim = domain->dimension;
   for (int i = 0; i < nlocal; i++) {
     double *s = state[i];
     double *e = sd[i];
@@ -431,7 +464,10 @@ int PairSLMSurface::pack_reverse_comm(int n, int first, double *buf)
       for (int k = SD_AW; k < NSD; k++) buf[m++] = sd[i][k];
   } else if (stage == STAGE_COLOUR) {
     for (int i = first; i < first + n; i++)
-      for (int k = 0; k < NCA_SUM; k++) buf[m++] = ca[i][k];
+      for (int k = CA_C; k < CA_MXX; k++) buf[m++] = ca[i][k];
+  } else if (stage == STAGE_MOMENT) {
+    for (int i = first; i < first + n; i++)
+      for (int k = CA_MXX; k < CA_KX; k++) buf[m++] = ca[i][k];
   } else {
     for (int i = first; i < first + n; i++)
       for (int k = 0; k < NSB; k++) buf[m++] = sb[i][k];
@@ -447,7 +483,10 @@ void PairSLMSurface::unpack_reverse_comm(int n, int *list, double *buf)
       for (int k = SD_AW; k < NSD; k++) sd[list[i]][k] += buf[m++];
   } else if (stage == STAGE_COLOUR) {
     for (int i = 0; i < n; i++)
-      for (int k = 0; k < NCA_SUM; k++) ca[list[i]][k] += buf[m++];
+      for (int k = CA_C; k < CA_MXX; k++) ca[list[i]][k] += buf[m++];
+  } else if (stage == STAGE_MOMENT) {
+    for (int i = 0; i < n; i++)
+      for (int k = CA_MXX; k < CA_KX; k++) ca[list[i]][k] += buf[m++];
   } else {
     for (int i = 0; i < n; i++)
       for (int k = 0; k < NSB; k++) sb[list[i]][k] += buf[m++];
@@ -465,6 +504,11 @@ int PairSLMSurface::pack_forward_comm(int n, int *list, double *buf, int, int *)
       for (int k = SD_K; k < SD_AW; k++) buf[m++] = sd[list[i]][k];
     return m;
   }
+  if (stage == STAGE_MOMENT) {
+    for (int i = 0; i < n; i++)
+      for (int d = 0; d < 3; d++) buf[m++] = ca[list[i]][CA_KX + d];
+    return m;
+  }
   for (int i = 0; i < n; i++) {
     const double *s = state[list[i]];
     buf[m++] = s[FixSLM::COL_NX];
@@ -472,7 +516,6 @@ int PairSLMSurface::pack_forward_comm(int n, int *list, double *buf, int, int *)
     buf[m++] = s[FixSLM::COL_NZ];
     buf[m++] = s[FixSLM::COL_SURF];
     buf[m++] = s[FixSLM::COL_DELTA];
-    for (int d = 0; d < 3; d++) buf[m++] = ca[list[i]][CA_KX + d];
   }
   return m;
 }
@@ -486,6 +529,11 @@ void PairSLMSurface::unpack_forward_comm(int n, int first, double *buf)
       for (int k = SD_K; k < SD_AW; k++) sd[i][k] = buf[m++];
     return;
   }
+  if (stage == STAGE_MOMENT) {
+    for (int i = first; i < first + n; i++)
+      for (int d = 0; d < 3; d++) ca[i][CA_KX + d] = buf[m++];
+    return;
+  }
   for (int i = first; i < first + n; i++) {
     double *s = state[i];
     s[FixSLM::COL_NX] = buf[m++];
@@ -493,7 +541,6 @@ void PairSLMSurface::unpack_forward_comm(int n, int first, double *buf)
     s[FixSLM::COL_NZ] = buf[m++];
     s[FixSLM::COL_SURF] = buf[m++];
     s[FixSLM::COL_DELTA] = buf[m++];
-    for (int d = 0; d < 3; d++) ca[i][CA_KX + d] = buf[m++];
   }
 }
 

@@ -29,10 +29,10 @@ class PairSLMSurface : public PairSLM {
   void unpack_reverse_comm(int, int *, double *) override;
 
   // colour sums (pass 1) and surface sums (pass 2), owned + ghost
-  // (CA_M*: the moment matrix M = -sum_j V_j W'/r r_ij r_ij over all neighbours;
-  // the sums end at NCA_SUM; CA_K*: the unit normal the curvature is taken of)
-  enum { CA_C = 0, CA_GX, CA_GY, CA_GZ, CA_MXX, CA_MYY, CA_MZZ, CA_MXY, CA_MXZ, CA_MYZ, NCA_SUM,
-         CA_KX = NCA_SUM, CA_KY, CA_KZ, NCA };
+  // (CA_M*: the moment matrix M = -sum_j V_j W'/r r_ij r_ij of liquid surface
+  // particles over all neighbours; CA_K*: the unit normal the curvature is taken of)
+  enum { CA_C = 0, CA_GX, CA_GY, CA_GZ, CA_MXX, CA_MYY, CA_MZZ, CA_MXY, CA_MXZ, CA_MYZ, CA_KX,
+         CA_KY, CA_KZ, NCA };
   enum { SB_KNUM = 0, SB_KDEN, SB_QNUM, SB_QDEN, SB_TX, SB_TY, SB_TZ, SB_UX, SB_UY, SB_UZ, NSB };
   // kappa and grad_s sigma of flagged particles (forward), and their Shepard sums
   // over the flagged neighbours (reverse): weight, kappa, grad_s sigma

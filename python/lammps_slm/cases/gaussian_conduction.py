@@ -21,12 +21,17 @@ def analytic(t, depth, r):
     return gaussian_beer_lambert_rise(t, depth, r, (1 - K) * P, RL, ALPHA, KS, RHO, CP)
 
 
-def run(resolution="ci", np_ranks=2, outdir=".", plot=False, progress=None):
+# extra deck variables (e.g. csurf=none) through run(**deck_vars) and slm verify --var
+DECK_VARIABLES = True
+
+
+def run(resolution="ci", np_ranks=2, outdir=".", plot=False, progress=None, **deck_vars):
     cfg = RESOLUTIONS[resolution]
     dx = cfg["dx"]
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    wall, log = run_deck(DECK, {"dx": dx, "P": P, "tend": cfg["tend"], "out": "gaussian.dump"},
+    wall, log = run_deck(DECK, {"dx": dx, "P": P, "tend": cfg["tend"], "out": "gaussian.dump",
+                                **deck_vars},
                          np=np_ranks, cwd=outdir, log="log.gaussian", progress=progress)
     hist = np.loadtxt(outdir / "gaussian.dump.hist")
     t, Tc = hist[:, 0], hist[:, 1]
@@ -77,6 +82,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=False, progress=None):
         ax[1].legend()
         files["plot"] = str(save(fig, outdir / "gaussian_conduction.png"))
     return {"case": NAME, "resolution": resolution, "metrics": m, "layers": layers,
+            "deck_variables": deck_vars,
             "reference": {"solution": "Beer-Lambert Gaussian source, semi-infinite solid, "
                           "adiabatic surface (lammps_slm.analytic)", "P_abs_W": (1 - K) * P},
             "criteria": crit, "passed": all(c["passed"] for c in crit.values()), "files": files}
