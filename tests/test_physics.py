@@ -96,6 +96,8 @@ def test_normal_limiter(measured):
 def test_branch_free_kernel_derivative(measured):
     # dwdr_inside (used in the slm/flow pair loop) equals dwdr on [0, 2h) to round-off
     assert measured["kernel_dwdr_inside_error"] <= 1e-14
+    # and W (the colour sum of pair slm/conduction's surface images)
+    assert measured["kernel_w_inside_error"] <= 1e-14
 
 
 def test_depth_from_colour(measured):

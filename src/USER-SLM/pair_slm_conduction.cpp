@@ -99,18 +99,17 @@ void PairSLMConduction::compute(int eflag, int vflag)
     nmax = atom->nmax;
     memory->destroy(cs);
     memory->destroy(sg);
-    memory->create(cs, nmax, NCS, "slm/conduction:cs");
-    memory->create(sg, nmax, NSG, "slm/conduction:sg");
+    memory->create(cs, (bigint) nmax * NCS, "slm/conduction:cs");
+    memory->create(sg, (bigint) nmax * NSG, "slm/conduction:sg");
   }
-  for (int i = 0; i < nall; i++)
-    for (int k = 0; k < NCS; k++) cs[i][k] = 0.0;
+  for (bigint k = 0; k < (bigint) nall * NCS; k++) cs[k] = 0.0;
   eval<1>();
   if (force->newton_pair) comm->reverse_comm(this);
   const double *tk = hub->tk[0];
   const int *type = atom->type;
   for (int i = 0; i < nlocal; i++) {
-    const double *c = cs[i];
-    double *s = sg[i];
+    const double *c = cs + (bigint) NCS * i;
+    double *s = sg + (bigint) NSG * i;
     s[SG_S] = -1.0;
     s[SG_NX] = s[SG_NY] = s[SG_NZ] = 0.0;
     const int t = type[i];
@@ -139,6 +138,7 @@ template <int IMAGE> void PairSLMConduction::eval()
   const double eta2 = 0.01 * kern.h * kern.h;
   const double cut2 = kern.support() * kern.support();
   const double w0 = kern.w(0.0);
+  double *const csw = cs;    // a local: the compiler need not reload it after stores
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
@@ -168,20 +168,22 @@ template <int IMAGE> void PairSLMConduction::eval()
       const double kj = tj[FixSLM::TK_K];    // 0 without material: g = 0
       const double Vj = tj[FixSLM::TK_VOL];
       const double r = std::sqrt(rsq);
-      const double dw = kern.dwdr(r);
+      const double dw = kern.dwdr_inside(r);
       const double g = ki == 0.0 ? 0.0 : 4.0 * ki * kj * (Ti - tj[FixSLM::TK_T]) * r * dw /
           ((ki + kj) * (rsq + eta2));
       acc += g * Vj;
       const bool jown = newton_pair || j < nlocal;
       if (jown) dHdt[j] -= g * Vi * tj[FixSLM::TK_IRHO];
-      if (IMAGE && Vj != 0.0 && rsq > 0.0) {
-        const double W = kern.w(r), wr = dw / r;
+      if (IMAGE) {
+        // (a particle without material has V = 0 and adds nothing; coincident
+        // particles have no direction)
+        const double W = kern.w_inside(r), wr = rsq > 0.0 ? dw / r : 0.0;
         Ci += Vj * W;
         gxi += Vj * wr * dx;
         gyi += Vj * wr * dy;
         gzi += Vj * wr * dz;
         if (jown) {
-          double *cj = cs[j];
+          double *cj = csw + (bigint) NCS * j;
           cj[CS_C] += Vi * W;
           cj[CS_GX] -= Vi * wr * dx;
           cj[CS_GY] -= Vi * wr * dy;
@@ -191,7 +193,7 @@ template <int IMAGE> void PairSLMConduction::eval()
     }
     dHdt[i] += acc * ti[FixSLM::TK_IRHO];
     if (IMAGE) {
-      double *ci = cs[i];
+      double *ci = csw + (bigint) NCS * i;
       ci[CS_C] += Vi * w0 + Ci;
       ci[CS_GX] += gxi;
       ci[CS_GY] += gyi;
@@ -218,7 +220,7 @@ void PairSLMConduction::images()
   int **firstneigh = list->firstneigh;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double *gi = sg[i];
+    const double *gi = sg + (bigint) NSG * i;
     if (gi[SG_S] < 0.0) continue;
     const double *ti = tk + FixSLM::NTK * i;
     const double ki = ti[FixSLM::TK_K];
@@ -231,7 +233,7 @@ void PairSLMConduction::images()
     double acc = 0.0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double *gj = sg[j];
+      const double *gj = sg + (bigint) NSG * j;
       if (gj[SG_S] < 0.0) continue;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
@@ -261,7 +263,7 @@ int PairSLMConduction::pack_forward_comm(int n, int *list, double *buf, int, int
 {
   int m = 0;
   for (int i = 0; i < n; i++)
-    for (int k = 0; k < NSG; k++) buf[m++] = sg[list[i]][k];
+    for (int k = 0; k < NSG; k++) buf[m++] = sg[(bigint) NSG * list[i] + k];
   return m;
 }
 
@@ -269,14 +271,14 @@ void PairSLMConduction::unpack_forward_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k = 0; k < NSG; k++) sg[i][k] = buf[m++];
+    for (int k = 0; k < NSG; k++) sg[(bigint) NSG * i + k] = buf[m++];
 }
 
 int PairSLMConduction::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k = 0; k < NCS; k++) buf[m++] = cs[i][k];
+    for (int k = 0; k < NCS; k++) buf[m++] = cs[(bigint) NCS * i + k];
   return m;
 }
 
@@ -284,7 +286,7 @@ void PairSLMConduction::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   for (int i = 0; i < n; i++)
-    for (int k = 0; k < NCS; k++) cs[list[i]][k] += buf[m++];
+    for (int k = 0; k < NCS; k++) cs[(bigint) NCS * list[i] + k] += buf[m++];
 }
 
 double PairSLMConduction::memory_usage()

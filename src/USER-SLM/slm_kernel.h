@@ -68,6 +68,15 @@ class CubicSpline {
     return (0.75 * dnorm) * (w - s) * (w + s);
   }
 
+  // W for r < 2h without branches: W/norm = s^3/4 - max(u,0)^3 = (2 s^3 - w^3)/8
+  double w_inside(double r) const
+  {
+    const double q = r * inv_h;
+    const double s = 2.0 - q, u = 1.0 - q;
+    const double w = std::fabs(u) + u;
+    return (0.125 * norm) * (2.0 * s * s * s - w * w * w);
+  }
+
   // dW/dr / r, finite at r = 0: grad_i W_ij = dwdr_over_r * r_ij
   double dwdr_over_r(double r) const
   {

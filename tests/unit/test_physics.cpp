@@ -136,6 +136,12 @@ int main()
       err = std::max(err, std::fabs(k.dwdr_inside(r) - k.dwdr(r)) / (k.dnorm));
     }
     std::printf("kernel_dwdr_inside_error %.6e\n", err);
+    double errw = 0.0;
+    for (int i = 0; i < 100000; i++) {
+      const double r = k.support() * i / 100000.0;
+      errw = std::max(errw, std::fabs(k.w_inside(r) - k.w(r)) / (k.norm));
+    }
+    std::printf("kernel_w_inside_error %.6e\n", errw);
   }
 
   for (int dim = 1; dim <= 3; dim++) {
