@@ -92,11 +92,12 @@ def test_flow_restart_continues_exactly(tmp_path, np_):
 
 
 @pytest.mark.mpi
-@pytest.mark.xfail(strict=True, reason="known limitation (issue 3 open): without density "
-                   "diffusion, while the pool refreezes from its base the last liquid "
-                   "clusters at the free surface (density noise +-2 %) are launched and "
-                   "leave the box (Lost atoms)")
 def test_phase_switching_without_density_diffusion(tmp_path):
+    """The same melt and refreeze without density diffusion. With the plain
+    conduction sum (pair slm/conduction surface none) the last liquid clusters at
+    the free surface were launched and left the box while the pool refroze from its
+    base (this was a strict expected failure); with the surface images (default)
+    the top layer cools with the layers below and the run refreezes cleanly."""
     phase_switching(tmp_path, "")
 
 
