@@ -97,7 +97,8 @@ def test_phase_switching_without_density_diffusion(tmp_path):
     conduction sum (pair slm/conduction surface none) the last liquid clusters at
     the free surface were launched and left the box while the pool refroze from its
     base (this was a strict expected failure); with the surface images (default)
-    the top layer cools with the layers below and the run refreezes cleanly."""
+    it refreezes cleanly (presumably because the top layer no longer lags the
+    layers below in cooling)."""
     phase_switching(tmp_path, "")
 
 
