@@ -5,10 +5,12 @@
 #include "pair_slm.h"
 
 #include "atom.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_slm.h"
 #include "memory.h"
 #include "neighbor.h"
+#include "slm_surface.h"
 #include "utils.h"
 
 #include <cmath>
@@ -85,4 +87,20 @@ double PairSLM::init_one(int i, int j)
 {
   if (setflag[i][j] == 0) error->all(FLERR, "Pair style {}: pair_coeff * * is not set", name);
   return hub->kernel.support();
+}
+
+/* ----------------------------------------------------------------------
+   per material type: lattice spacing and the colours of a flat surface
+------------------------------------------------------------------------- */
+
+void PairSLM::flat_surface_tables()
+{
+  const int dim = domain->dimension;
+  ctab.assign(atom->ntypes + 1, std::vector<double>());
+  dxt.assign(atom->ntypes + 1, 0.0);
+  for (int t = 1; t <= atom->ntypes; t++) {
+    if (!hub->has_material(t)) continue;
+    dxt[t] = std::pow(atom->mass[t] / hub->material(t).rho0, 1.0 / dim);
+    ctab[t] = SLM::flat_colours(hub->kernel, dxt[t], dim);
+  }
 }

@@ -10,6 +10,7 @@
 #include "pair.h"
 
 #include <string>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -26,7 +27,13 @@ class PairSLM : public Pair {
   std::string name;         // style name for messages
   class FixSLM *hub;
   double cut_user;          // cutoff given to pair_coeff (0: none), checked against 2h
+  // per material type, for styles that place particles below a free surface by
+  // their colour: the colours of a flat lattice surface by layer, and the lattice
+  // spacing (m/rho0)^(1/dim); filled by flat_surface_tables() in init_style
+  std::vector<std::vector<double>> ctab;
+  std::vector<double> dxt;
   void allocate();
+  void flat_surface_tables();
 };
 
 }    // namespace LAMMPS_NS

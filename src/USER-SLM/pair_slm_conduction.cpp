@@ -58,14 +58,7 @@ void PairSLMConduction::settings(int narg, char **arg)
 void PairSLMConduction::init_style()
 {
   PairSLM::init_style();
-  const int dim = domain->dimension;
-  ctab.assign(atom->ntypes + 1, std::vector<double>());
-  dxt.assign(atom->ntypes + 1, 0.0);
-  for (int t = 1; t <= atom->ntypes; t++) {
-    if (!hub->has_material(t)) continue;
-    dxt[t] = std::pow(atom->mass[t] / hub->material(t).rho0, 1.0 / dim);
-    ctab[t] = SLM::flat_colours(hub->kernel, dxt[t], dim);
-  }
+  flat_surface_tables();
 }
 
 /* ----------------------------------------------------------------------

@@ -38,8 +38,6 @@ class PairSLMConduction : public PairSLM {
   int image;                                  // mirror images at free surfaces
   double *cs, *sg;    // rows of NCS and NSG per owned + ghost atom
   int nmax;
-  std::vector<std::vector<double>> ctab;      // per type: flat-surface colours by layer
-  std::vector<double> dxt;                    // per type: lattice spacing (m/rho0)^(1/dim)
   void images();
   template <int IMAGE> void eval();
 };

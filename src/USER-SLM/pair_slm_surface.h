@@ -47,8 +47,6 @@ class PairSLMSurface : public PairSLM {
   int normal_corrected;      // curvature of the normal along M^-1 grad C (else grad C)
   double max_turn;           // largest turn of the corrected normal from grad C (rad)
   double **ca, **sb, **sd;
-  std::vector<std::vector<double>> ctab;    // per type: flat-surface colours by layer
-  std::vector<double> dxt;                   // per type: lattice spacing (m/rho0)^(1/dim)
   int nmax, stage;
 };
 
