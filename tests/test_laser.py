@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import write_deck
+from conftest import REPO, write_deck
 from lammps_slm.analytic import gaussian_beer_lambert_rise, gaussian_surface_centre_rise
 from lammps_slm.run import read_dump, run_deck
 from test_flow import verify
@@ -56,6 +56,24 @@ def test_gaussian_conduction(tmp_path):
     m = r["metrics"]
     assert m["max_rel_error_layers_2_to_8_end"] <= 0.02
     assert m["energy_balance_rel"] <= 1e-9
+
+
+def test_lattice_model():
+    """bench/gaussian_lattice_model.py, the 1-D model of the conduction lattice sums
+    behind the top-layer figure of doc/verification.md: the layer sums have the exact
+    second moment (to 0.2 %); with the same images and deposit, the three-point
+    stencil's top layer is within 1 % of the continuum from 0.6 dx^2/kappa on, and the
+    SPH stencil's (h = 1.5 dx) is 3-4.5 % hot at 1.8 dx^2/kappa (0.3 ms at dx = 25 um)."""
+    sys.path.insert(0, str(REPO / "bench"))
+    import gaussian_lattice_model as model
+    g = model.layer_sums()
+    assert abs(sum(v * D * D for D, v in g.items()) - 1) < 2e-3
+    times = (0.6, 1.8, 18.0)
+    e3 = model.errors("three-point", times=times)
+    assert np.max(np.abs(e3[:, 0])) < 0.01
+    e = model.errors("sph", times=times)
+    assert 0.03 < e[1, 0] < 0.045
+    assert e[2, 0] < e[1, 0]  # the error decays
 
 
 # --- a small laser-melting deck for invariance and restart: a steel slab whose
