@@ -119,6 +119,22 @@ def test_laser_ranks_and_newton(tmp_path):
 
 
 @pytest.mark.mpi
+def test_shared_colour_sums(tmp_path):
+    """pair slm/surface takes the colour sums of pair slm/conduction when that runs
+    first on the same neighbour list, and sums them itself when it runs first: the
+    two orders of hybrid/overlay give the same state after 200 steps (1e-10), on 1
+    and 2 ranks."""
+    swapped = [ln.replace("slm/flow delta 0.1 slm/conduction slm/surface",
+                          "slm/flow delta 0.1 slm/surface slm/conduction") for ln in STYLES]
+    assert swapped != STYLES
+    for np_ in (1, 2):
+        a = run_case(tmp_path, f"cs{np_}", geometry() + STYLES + ["run 200"], np_)
+        b = run_case(tmp_path, f"sc{np_}", geometry() + swapped + ["run 200"], np_)
+        assert np.max(np.abs(a["vx"])) > 1e-4
+        assert_same(a, b, 1e-10)
+
+
+@pytest.mark.mpi
 @pytest.mark.parametrize("np_", [1, 2])
 def test_laser_restart_continues_exactly(tmp_path, np_):
     """run 200 = run 100, write_restart, read_restart, run 100: same state (1e-12),

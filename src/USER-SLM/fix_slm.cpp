@@ -508,6 +508,8 @@ void FixSLM::pre_force(int)
   const int nall = atom->nlocal + atom->nghost;
   if (neighbor->ago == 0) ghosts_stale = 1;
   memset(dHdt, 0, sizeof(double) * nall);
+  colour = nullptr;
+  colour_list = nullptr;
 }
 
 /* ---------------------------------------------------------------------- */

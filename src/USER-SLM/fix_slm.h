@@ -93,6 +93,13 @@ class FixSLM : public Fix {
   enum { TK_T = 0, TK_K, TK_VOL, TK_IRHO, NTK };
   double **tk;
   double phase_threshold;
+  // the colour sums of this force evaluation, published by the first pair style
+  // that completes them (pair slm/conduction with surface images) for the others
+  // (pair slm/surface): rows of colour_stride doubles, C then grad C, owned rows
+  // complete; valid for pairs of colour_list only.  Cleared before each evaluation.
+  const double *colour = nullptr;
+  int colour_stride = 0;
+  class NeighList *colour_list = nullptr;
 
  private:
   std::vector<SLM::Material> mat;    // indexed by atom type, 1..ntypes

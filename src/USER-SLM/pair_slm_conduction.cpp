@@ -98,6 +98,10 @@ void PairSLMConduction::compute(int eflag, int vflag)
   for (bigint k = 0; k < (bigint) nall * NCS; k++) cs[k] = 0.0;
   eval<1>();
   if (force->newton_pair) comm->reverse_comm(this);
+  // the same sums as pass 1 of pair slm/surface: it need not repeat them
+  hub->colour = cs;
+  hub->colour_stride = NCS;
+  hub->colour_list = list;
   const double *tk = hub->tk[0];
   const int *type = atom->type;
   for (int i = 0; i < nlocal; i++) {

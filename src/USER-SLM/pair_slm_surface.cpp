@@ -165,8 +165,18 @@ void PairSLMSurface::compute(int eflag, int vflag)
   int **firstneigh = list->firstneigh;
   auto vol = [&](int i) { return tk[FixSLM::NTK * i + FixSLM::TK_VOL]; };
 
-  // --- pass 1: colour and its gradient
-  for (int ii = 0; ii < inum; ii++) {
+  // --- pass 1: colour and its gradient, unless pair slm/conduction has summed
+  // them over the same pairs in this evaluation (a copy of the same list)
+  const NeighList *cl = hub->colour_list;
+  const bool reuse = hub->colour && cl && cl->inum == inum && cl->ilist == ilist &&
+      cl->numneigh == numneigh && cl->firstneigh == firstneigh;
+  if (reuse) {
+    const int nc = hub->colour_stride;
+    for (int i = 0; i < nlocal; i++)
+      if (vol(i) > 0.0)
+        for (int k = 0; k <= CA_GZ; k++) ca[i][CA_C + k] = hub->colour[(bigint) nc * i + k];
+  }
+  for (int ii = 0; ii < (reuse ? 0 : inum); ii++) {
     const int i = ilist[ii];
     const double Vi = vol(i);
     if (Vi == 0.0) continue;
@@ -179,11 +189,12 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2 || rsq == 0.0) continue;
+      if (rsq >= cut2) continue;
       const double Vj = vol(j);
       if (Vj == 0.0) continue;
       const double r = std::sqrt(rsq);
-      const double W = kern.w(r), wr = kern.dwdr_over_r(r);
+      // a coincident partner counts in C but has no direction
+      const double W = kern.w(r), wr = rsq > 0.0 ? kern.dwdr_over_r(r) : 0.0;
       ci[CA_C] += Vj * W;
       ci[CA_GX] += Vj * wr * dx;
       ci[CA_GY] += Vj * wr * dy;
@@ -198,7 +209,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
     }
   }
   stage = STAGE_COLOUR;
-  if (newton_pair) comm->reverse_comm(this);
+  if (newton_pair && !reuse) comm->reverse_comm(this);
   for (int i = 0; i < nlocal; i++) {
     double *s = state[i];
     const double *c = ca[i];
