@@ -227,6 +227,10 @@ void PairSLMSurface::compute(int eflag, int vflag)
     s[FixSLM::COL_KAPPA] = 0.0;
   }
   comm->forward_comm(this);
+  // the later passes test both ends of every pair: a flat flag array, not the rows
+  lsf.resize(nall);
+  for (int i = 0; i < nall; i++) lsf[i] = liquid_surface(state[i]);
+  const char *ls = lsf.data();
 
   // --- pass 1b: the moment matrix M = -sum_j V_j W'/r r_ij r_ij of the liquid
   // surface particles (over all their neighbours), for their corrected normals and
@@ -236,13 +240,13 @@ void PairSLMSurface::compute(int eflag, int vflag)
     const int i = ilist[ii];
     const double Vi = vol(i);
     if (Vi == 0.0) continue;
-    const bool li = liquid_surface(state[i]);
+    const bool li = ls[i];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const bool lj = liquid_surface(state[j]);
+      const bool lj = ls[j];
       if (!li && !lj) continue;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
@@ -281,10 +285,9 @@ void PairSLMSurface::compute(int eflag, int vflag)
     const int i = ilist[ii];
     const double Vi = vol(i);
     if (Vi == 0.0) continue;
-    const double *si = state[i];
     // only liquid surface particles use these sums (solid surface particles need
     // no curvature or grad T: no force acts on them)
-    const bool li = liquid_surface(si);
+    const bool li = ls[i];
     const double Ti = tk[FixSLM::NTK * i + FixSLM::TK_T];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
     double *bi = sb[i];
@@ -293,8 +296,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double *sj = state[j];
-      const bool lj = liquid_surface(sj);
+      const bool lj = ls[j];
       if (!li && !lj) continue;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
@@ -389,7 +391,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
     stage = STAGE_SPREAD;
     comm->forward_comm(this);
     for (int i = 0; i < nlocal; i++)
-      if (liquid_surface(state[i])) {
+      if (ls[i]) {
         const double Vw = vol(i) * w0;
         sd[i][SD_AW] += Vw;
         for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vw * sd[i][SD_K + k];
@@ -398,13 +400,13 @@ void PairSLMSurface::compute(int eflag, int vflag)
       const int i = ilist[ii];
       const double Vi = vol(i);
       if (Vi == 0.0) continue;
-      const bool ri = liquid_surface(state[i]);
+      const bool ri = ls[i];
       const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
       const int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        const bool rj = liquid_surface(state[j]);
+        const bool rj = ls[j];
         if (!ri && !rj) continue;
         const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
         const double rsq = dx * dx + dy * dy + dz * dz;

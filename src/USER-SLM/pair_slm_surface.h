@@ -47,6 +47,7 @@ class PairSLMSurface : public PairSLM {
   int normal_corrected;      // curvature of the normal along M^-1 grad C (else grad C)
   double max_turn;           // largest turn of the corrected normal from grad C (rad)
   double **ca, **sb, **sd;
+  std::vector<char> lsf;    // liquid surface flag of owned + ghost atoms (passes 1b-3)
   int nmax, stage;
 };
 
