@@ -129,6 +129,37 @@ void PairSLMSurface::init_style()
    flagged particles with their own kappa and grad_s sigma.
 ------------------------------------------------------------------------- */
 
+template <class F> void PairSLMSurface::surface_pairs(const char *ls, bool coincident, F &&f)
+{
+  const double *tk = hub->tk[0];
+  const double *xx = atom->x[0];
+  const double cut2 = hub->kernel.support() * hub->kernel.support();
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double Vi = tk[FixSLM::NTK * i + FixSLM::TK_VOL];
+    if (Vi == 0.0) continue;
+    const bool li = ls[i];
+    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const bool lj = ls[j];
+      if (!li && !lj) continue;
+      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || (rsq == 0.0 && !coincident)) continue;
+      const double Vj = tk[FixSLM::NTK * j + FixSLM::TK_VOL];
+      if (Vj == 0.0) continue;
+      f(i, j, li, lj, Vi, Vj, dx, dy, dz, rsq);
+    }
+  }
+}
+
 void PairSLMSurface::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -236,33 +267,17 @@ void PairSLMSurface::compute(int eflag, int vflag)
   // surface particles (over all their neighbours), for their corrected normals and
   // grad T
   const int dim = domain->dimension;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double Vi = vol(i);
-    if (Vi == 0.0) continue;
-    const bool li = ls[i];
-    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const bool lj = ls[j];
-      if (!li && !lj) continue;
-      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2 || rsq == 0.0) continue;
-      const double Vj = vol(j);
-      if (Vj == 0.0) continue;
-      const double wr = kern.dwdr_over_r(std::sqrt(rsq));
-      // the moment term is the same seen from either end
-      const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
-                           -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
-      if (li)
-        for (int k = 0; k < 6; k++) ca[i][CA_MXX + k] += Vj * m[k];
-      if (lj && (newton_pair || j < nlocal))
-        for (int k = 0; k < 6; k++) ca[j][CA_MXX + k] += Vi * m[k];
-    }
-  }
+  surface_pairs(ls, false, [&](int i, int j, bool li, bool lj, double Vi, double Vj,
+                               double dx, double dy, double dz, double rsq) {
+    const double wr = kern.dwdr_over_r(std::sqrt(rsq));
+    // the moment term is the same seen from either end
+    const double m[6] = {-wr * dx * dx, -wr * dy * dy, -wr * dz * dz,
+                         -wr * dx * dy, -wr * dx * dz, -wr * dy * dz};
+    if (li)
+      for (int k = 0; k < 6; k++) ca[i][CA_MXX + k] += Vj * m[k];
+    if (lj && (newton_pair || j < nlocal))
+      for (int k = 0; k < 6; k++) ca[j][CA_MXX + k] += Vi * m[k];
+  });
   stage = STAGE_MOMENT;
   if (newton_pair) comm->reverse_comm(this);
   // the curvature's normal (normal corrected): along M^-1 grad C, the first-order
@@ -280,72 +295,57 @@ void PairSLMSurface::compute(int eflag, int vflag)
   }
   comm->forward_comm(this);
 
-  // --- pass 2: curvature, temperature gradient and its moment matrix
+  // --- pass 2: curvature, temperature gradient and its moment matrix; only
+  // liquid surface particles use these sums (solid surface particles need no
+  // curvature or grad T: no force acts on them)
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double Vi = vol(i);
-    if (Vi == 0.0) continue;
-    // only liquid surface particles use these sums (solid surface particles need
-    // no curvature or grad T: no force acts on them)
-    const bool li = ls[i];
-    const double Ti = tk[FixSLM::NTK * i + FixSLM::TK_T];
-    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
-    double *bi = sb[i];
-    if (li) bi[SB_KDEN] += Vi * w0;
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const bool lj = ls[j];
-      if (!li && !lj) continue;
-      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2 || rsq == 0.0) continue;
-      const double Vj = vol(j);
-      if (Vj == 0.0) continue;
-      const double r = std::sqrt(rsq);
-      const double W = kern.w(r), wr = kern.dwdr_over_r(r);
-      // (n_j - n_i).grad_i W and (T_j - T_i) grad_i W serve both ends of the pair
-      const double *ni = ca[i] + CA_KX, *nj = ca[j] + CA_KX;
-      const double dn = wr * ((nj[0] - ni[0]) * dx + (nj[1] - ni[1]) * dy + (nj[2] - ni[2]) * dz);
-      const double dT = (tk[FixSLM::NTK * j + FixSLM::TK_T] - Ti) * wr;
-      // tangential parts P r_ij = r_ij - (n.r_ij) n seen from either end
-      double qi = 0.0, pri = 0.0, qj = 0.0, prj = 0.0;
-      if (li && lj && (tangent || corrected == 2)) {
-        const double dnx = nj[0] - ni[0], dny = nj[1] - ni[1], dnz = nj[2] - ni[2];
-        const double dnr = dnx * dx + dny * dy + dnz * dz;
-        const double nir = ni[0] * dx + ni[1] * dy + ni[2] * dz;
-        const double njr = nj[0] * dx + nj[1] * dy + nj[2] * dz;
-        const double dnni = dnx * ni[0] + dny * ni[1] + dnz * ni[2];
-        const double dnnj = dnx * nj[0] + dny * nj[1] + dnz * nj[2];
-        qi = wr * (dnr - dnni * nir);
-        qj = wr * (dnr - dnnj * njr);
-        pri = -wr * (rsq - nir * nir);
-        prj = -wr * (rsq - njr * njr);
-      }
-      // one end's sums with the other end's volume V; seen from j, grad_j W_ji =
-      // -grad_i W_ij and x_i - x_j = -r_ij, so every term keeps its sign
-      auto add = [&](double *b, double V, double q, double pr) {
-        if (li && lj) {
-          b[SB_KNUM] += V * dn;
-          b[SB_KDEN] += V * W;
-          b[SB_QNUM] += V * q;
-          b[SB_QDEN] += V * pr;
-          // grad T from the neighbours on the surface: their temperatures differ
-          // by the tangential gradient only, not by the steep normal one below a
-          // heated surface
-          b[SB_UX] += V * dT * dx;
-          b[SB_UY] += V * dT * dy;
-          b[SB_UZ] += V * dT * dz;
-        }
-        b[SB_TX] += V * dT * dx;
-        b[SB_TY] += V * dT * dy;
-        b[SB_TZ] += V * dT * dz;
-      };
-      if (li) add(bi, Vj, qi, pri);
-      if (lj && (newton_pair || j < nlocal)) add(sb[j], Vi, qj, prj);
-    }
+    if (ls[i]) sb[i][SB_KDEN] += vol(i) * w0;
   }
+  surface_pairs(ls, false, [&](int i, int j, bool li, bool lj, double Vi, double Vj,
+                               double dx, double dy, double dz, double rsq) {
+    const double r = std::sqrt(rsq);
+    const double W = kern.w(r), wr = kern.dwdr_over_r(r);
+    // (n_j - n_i).grad_i W and (T_j - T_i) grad_i W serve both ends of the pair
+    const double *ni = ca[i] + CA_KX, *nj = ca[j] + CA_KX;
+    const double dn = wr * ((nj[0] - ni[0]) * dx + (nj[1] - ni[1]) * dy + (nj[2] - ni[2]) * dz);
+    const double dT = (tk[FixSLM::NTK * j + FixSLM::TK_T] - tk[FixSLM::NTK * i + FixSLM::TK_T]) * wr;
+    // tangential parts P r_ij = r_ij - (n.r_ij) n seen from either end
+    double qi = 0.0, pri = 0.0, qj = 0.0, prj = 0.0;
+    if (li && lj && (tangent || corrected == 2)) {
+      const double dnx = nj[0] - ni[0], dny = nj[1] - ni[1], dnz = nj[2] - ni[2];
+      const double dnr = dnx * dx + dny * dy + dnz * dz;
+      const double nir = ni[0] * dx + ni[1] * dy + ni[2] * dz;
+      const double njr = nj[0] * dx + nj[1] * dy + nj[2] * dz;
+      const double dnni = dnx * ni[0] + dny * ni[1] + dnz * ni[2];
+      const double dnnj = dnx * nj[0] + dny * nj[1] + dnz * nj[2];
+      qi = wr * (dnr - dnni * nir);
+      qj = wr * (dnr - dnnj * njr);
+      pri = -wr * (rsq - nir * nir);
+      prj = -wr * (rsq - njr * njr);
+    }
+    // one end's sums with the other end's volume V; seen from j, grad_j W_ji =
+    // -grad_i W_ij and x_i - x_j = -r_ij, so every term keeps its sign
+    auto add = [&](double *b, double V, double q, double pr) {
+      if (li && lj) {
+        b[SB_KNUM] += V * dn;
+        b[SB_KDEN] += V * W;
+        b[SB_QNUM] += V * q;
+        b[SB_QDEN] += V * pr;
+        // grad T from the neighbours on the surface: their temperatures differ
+        // by the tangential gradient only, not by the steep normal one below a
+        // heated surface
+        b[SB_UX] += V * dT * dx;
+        b[SB_UY] += V * dT * dy;
+        b[SB_UZ] += V * dT * dz;
+      }
+      b[SB_TX] += V * dT * dx;
+      b[SB_TY] += V * dT * dy;
+      b[SB_TZ] += V * dT * dz;
+    };
+    if (li) add(sb[i], Vj, qi, pri);
+    if (lj && (newton_pair || j < nlocal)) add(sb[j], Vi, qj, prj);
+  });
   stage = STAGE_SURFACE;
   if (newton_pair) comm->reverse_comm(this);
 
@@ -396,34 +396,19 @@ void PairSLMSurface::compute(int eflag, int vflag)
         sd[i][SD_AW] += Vw;
         for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vw * sd[i][SD_K + k];
       }
-    for (int ii = 0; ii < inum; ii++) {
-      const int i = ilist[ii];
-      const double Vi = vol(i);
-      if (Vi == 0.0) continue;
-      const bool ri = ls[i];
-      const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
-      const int *jlist = firstneigh[i];
-      const int jnum = numneigh[i];
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        const bool rj = ls[j];
-        if (!ri && !rj) continue;
-        const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cut2) continue;
-        const double Vj = vol(j);
-        if (Vj == 0.0) continue;
-        const double W = kern.w(std::sqrt(rsq));
-        if (rj) {
-          sd[i][SD_AW] += Vj * W;
-          for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vj * W * sd[j][SD_K + k];
-        }
-        if (ri && (newton_pair || j < nlocal)) {
-          sd[j][SD_AW] += Vi * W;
-          for (int k = 0; k < 4; k++) sd[j][SD_AK + k] += Vi * W * sd[i][SD_K + k];
-        }
+    // a coincident flagged neighbour counts with W(0), as in the Shepard sum
+    surface_pairs(ls, true, [&](int i, int j, bool ri, bool rj, double Vi, double Vj,
+                                double, double, double, double rsq) {
+      const double W = kern.w(std::sqrt(rsq));
+      if (rj) {
+        sd[i][SD_AW] += Vj * W;
+        for (int k = 0; k < 4; k++) sd[i][SD_AK + k] += Vj * W * sd[j][SD_K + k];
       }
-    }
+      if (ri && (newton_pair || j < nlocal)) {
+        sd[j][SD_AW] += Vi * W;
+        for (int k = 0; k < 4; k++) sd[j][SD_AK + k] += Vi * W * sd[i][SD_K + k];
+      }
+    });
     if (newton_pair) comm->reverse_comm(this);
   }
 

@@ -49,6 +49,10 @@ class PairSLMSurface : public PairSLM {
   double **ca, **sb, **sd;
   std::vector<char> lsf;    // liquid surface flag of owned + ghost atoms (passes 1b-3)
   int nmax, stage;
+  // visit the pairs within the support with a liquid surface particle at one end
+  // (both with material; coincident pairs only if asked): f(i, j, li, lj, Vi, Vj,
+  // dx, dy, dz, rsq)
+  template <class F> void surface_pairs(const char *ls, bool coincident, F &&f);
 };
 
 }    // namespace LAMMPS_NS
