@@ -20,6 +20,7 @@ set(SLM_SOURCES
   src/USER-SLM/fix_slm_source.cpp
   src/USER-SLM/fix_slm_laser.cpp
   src/USER-SLM/fix_slm_loss.cpp
+  src/USER-SLM/fix_slm_shift.cpp
   src/USER-SLM/compute_slm_energy.cpp
   src/USER-SLM/pair_slm.cpp
   src/USER-SLM/pair_slm_conduction.cpp

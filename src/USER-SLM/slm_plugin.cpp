@@ -13,6 +13,7 @@
 #include "fix_slm_dt.h"
 #include "fix_slm_laser.h"
 #include "fix_slm_loss.h"
+#include "fix_slm_shift.h"
 #include "fix_slm_temperature.h"
 #include "pair_slm_conduction.h"
 #include "pair_slm_flow.h"
@@ -69,6 +70,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "slm/loss";
   plugin.info = "USER-SLM surface convection and radiation " SLM_VERSION;
   plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<FixSLMLoss>;
+  (*reg)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "slm/shift";
+  plugin.info = "USER-SLM particle shifting of the liquid " SLM_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &style_creator<FixSLMShift>;
   (*reg)(&plugin, lmp);
 
   plugin.style = "compute";

@@ -1,0 +1,366 @@
+/* ----------------------------------------------------------------------
+   USER-SLM: fix slm/shift (see doc/fix_slm_shift.md)
+------------------------------------------------------------------------- */
+
+#include "fix_slm_shift.h"
+
+#include "slm_args.h"
+#include "slm_restart.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_slm.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "pair.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr const char *CTX = "Fix slm/shift";
+
+/* ----------------------------------------------------------------------
+   fix ID group slm/shift [coefficient A] [tensile R] [limit L] [surface C]
+------------------------------------------------------------------------- */
+
+FixSLMShift::FixSLMShift(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), hub(nullptr), list(nullptr), coef(4.0), tensile(0.2), cap(0.1),
+    csurf(0.85), dr(nullptr), registered(0), g(nullptr), iw0(nullptr), colour(nullptr), nmax(0), last_max(0.0), last_count(0), last_capped(0)
+{
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string kw = arg[iarg];
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
+    if (kw != "coefficient" && kw != "tensile" && kw != "limit" && kw != "surface")
+      error->all(FLERR, "{}: unknown keyword '{}'", CTX, kw);
+    const double val = SLM::number(lmp, CTX, kw, v);
+    if (kw == "coefficient") {
+      if (!(val > 0.0)) error->all(FLERR, "{}: keyword coefficient value {} must be > 0", CTX, v);
+      coef = val;
+    } else if (kw == "tensile") {
+      if (val < 0.0) error->all(FLERR, "{}: keyword tensile value {} must be >= 0", CTX, v);
+      tensile = val;
+    } else if (kw == "limit") {
+      if (!(val > 0.0 && val <= 0.5))
+        error->all(FLERR, "{}: keyword limit value {} must be in (0,0.5] particle spacings",
+                   CTX, v);
+      cap = val;
+    } else {
+      if (!(val > 0.0 && val < 1.0))
+        error->all(FLERR, "{}: keyword surface value {} (a colour) must be in (0,1)", CTX, v);
+      csurf = val;
+    }
+    iarg += 2;
+  }
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 3;
+  global_freq = 1;
+  extscalar = 0;
+  extvector = 0;
+  comm_reverse = NG;
+  comm_forward = 1;
+  peratom_flag = 1;
+  size_peratom_cols = 3;
+  peratom_freq = 1;
+  restart_peratom = 1;
+  hub = FixSLM::find(lmp, CTX);
+  hub->check_subgroup(this, CTX);
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nmax; i++) set_arrays(i);
+  registered = 1;
+}
+
+FixSLMShift::~FixSLMShift()
+{
+  if (registered) {
+    atom->delete_callback(id, Atom::GROW);
+    atom->delete_callback(id, Atom::RESTART);
+  }
+  memory->destroy(dr);
+  memory->destroy(g);
+  memory->destroy(iw0);
+  memory->destroy(colour);
+}
+
+int FixSLMShift::setmask()
+{
+  return POST_INTEGRATE | END_OF_STEP;
+}
+
+void FixSLMShift::init()
+{
+  // the free-surface projection needs the colour and normal of pair slm/surface
+  if (!force->pair || !force->pair_match("^slm/surface", 0))
+    error->all(FLERR, "{} requires pair style slm/surface (alone or in hybrid/overlay): "
+               "it provides the colour and the surface normal", CTX);
+  // the pair's half list (a copy of it), built when the pair's is
+  neighbor->add_request(this);
+}
+
+void FixSLMShift::init_list(int, NeighList *ptr)
+{
+  list = ptr;
+}
+
+/* ----------------------------------------------------------------------
+   the shift found at the end of the last step, applied after this step's
+   drift and before its force evaluation: every force evaluation then sees
+   positions of one time level, as without shifting, so run N; run M and a
+   restart in between (dr is per-atom restart data) give run N+M exactly.
+   A particle that froze in this step's integration stays where it is.
+------------------------------------------------------------------------- */
+
+void FixSLMShift::post_integrate()
+{
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  double **state = hub->state;
+  for (int i = 0; i < nlocal; i++) {
+    if ((mask[i] & groupbit) && state[i][FixSLM::COL_PHASE] > 0.5)
+      for (int k = 0; k < 3; k++) x[i][k] += dr[i][k];
+    dr[i][0] = dr[i][1] = dr[i][2] = 0.0;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   after the step, with the positions and volumes of its force evaluation
+   (ghosts current), the shift of every liquid particle i of the group,
+     dr_i = -A h |v_i| dt sum_j V_j [1 + R (W_ij/W(dp_i))^4] grad_i W_ij
+   (Sun et al. 2017 with the particle's own speed instead of the largest;
+   dp_i = V_i^(1/dim)), its component along n_i removed on free-surface
+   particles (colour C < C_s) and within the kernel support of one (a free
+   surface is not a concentration gradient to be levelled; C_s = 0.85 sits
+   between the 0.735 of a flat surface's top layer and the 0.9 a disordered
+   interior reaches), and
+   |dr_i| <= L dp_i.  Velocities, masses and enthalpies stay: momentum, energy
+   and mass are untouched; the positions are regularised.
+------------------------------------------------------------------------- */
+
+void FixSLMShift::end_of_step()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton_pair = force->newton_pair;
+  if (atom->nmax > nmax) {
+    memory->destroy(g);
+    memory->destroy(iw0);
+    memory->destroy(colour);
+    nmax = atom->nmax;
+    memory->create(colour, nmax, "slm/shift:colour");
+    memory->create(g, nmax, NG, "slm/shift:g");
+    memory->create(iw0, nmax, "slm/shift:iw0");
+  }
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < NG; k++) g[i][k] = 0.0;
+
+  const int dim = domain->dimension;
+  const SLM::CubicSpline kern = hub->kernel;
+  const double cut2 = kern.support() * kern.support();
+  double **x = atom->x;
+  double **tk = hub->tk;
+  double **state = hub->state;
+  const int *mask = atom->mask;
+  for (int i = 0; i < nlocal; i++) dr[i][0] = dr[i][1] = dr[i][2] = 0.0;
+  auto spacing = [dim](double vol) {
+    return dim == 3 ? std::cbrt(vol) : (dim == 2 ? std::sqrt(vol) : vol);
+  };
+  // the colour of pair slm/surface, owned -> ghost: the free-surface test
+  for (int i = 0; i < nlocal; i++) colour[i] = state[i][FixSLM::COL_C];
+  comm->forward_comm(this);
+  // per atom, owned and ghost: 1/W(dp) for the movers (liquid atoms of the
+  // group), 0 for the others, which only contribute to the sums
+  for (int i = 0; i < nall; i++) {
+    const double vol = tk[i][FixSLM::TK_VOL];
+    const bool mover = vol > 0.0 && (mask[i] & groupbit) && state[i][FixSLM::COL_PHASE] > 0.5;
+    iw0[i] = mover ? 1.0 / kern.w(spacing(vol)) : 0.0;
+  }
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double Vi = tk[i][FixSLM::TK_VOL];
+    if (Vi == 0.0) continue;    // no material
+    const double wi = iw0[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double wj = (j < nlocal || newton_pair) ? iw0[j] : 0.0;
+      if (wi == 0.0 && wj == 0.0) continue;    // neither moves (solid-solid)
+      const double Vj = tk[j][FixSLM::TK_VOL];
+      if (Vj == 0.0) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || rsq == 0.0) continue;
+      const double r = std::sqrt(rsq);
+      const double W = kern.w_inside(r);
+      const double a = kern.dwdr_inside(r) / r;    // grad_i W_ij = a r_ij
+      if (wi != 0.0) {
+        const double q = W * wi, q2 = q * q;
+        const double si = a * Vj * (1.0 + tensile * q2 * q2);
+        g[i][0] += si * dx;
+        g[i][1] += si * dy;
+        g[i][2] += si * dz;
+        g[i][3] += colour[j] < csurf ? 1.0 : 0.0;
+      }
+      if (wj != 0.0) {
+        const double q = W * wj, q2 = q * q;
+        const double sj = a * Vi * (1.0 + tensile * q2 * q2);
+        g[j][0] -= sj * dx;
+        g[j][1] -= sj * dy;
+        g[j][2] -= sj * dz;
+        g[j][3] += colour[i] < csurf ? 1.0 : 0.0;
+      }
+    }
+  }
+  if (newton_pair) comm->reverse_comm(this);
+
+  const double dt = update->dt;
+  double **v = atom->v;
+  double local_max = 0.0;
+  bigint count = 0, capped = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (iw0[i] == 0.0) continue;    // solids stay put
+    const double *s = state[i];
+    const double speed = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    const double fac = -coef * kern.h * speed * dt;
+    double d[3] = {fac * g[i][0], fac * g[i][1], fac * g[i][2]};
+    if (colour[i] < csurf || g[i][3] > 0.5) {
+      const double *n = s + FixSLM::COL_NX;
+      const double dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+      for (int k = 0; k < 3; k++) d[k] -= dn * n[k];
+    }
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (len == 0.0) continue;
+    const double vol = tk[i][FixSLM::TK_VOL];
+    const double lim = cap * spacing(vol);
+    double scale = 1.0;
+    if (len > lim) {
+      scale = lim / len;
+      capped++;
+    }
+    for (int k = 0; k < dim; k++) dr[i][k] = scale * d[k];
+    local_max = std::max(local_max, scale * len);
+    count++;
+  }
+  MPI_Allreduce(&local_max, &last_max, 1, MPI_DOUBLE, MPI_MAX, world);
+  bigint loc[2] = {count, capped}, tot[2];
+  MPI_Allreduce(loc, tot, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+  last_count = tot[0];
+  last_capped = tot[1];
+}
+
+// 1 largest shift of the last step (m), 2 liquid particles shifted, 3 of them capped
+double FixSLMShift::compute_scalar()
+{
+  return last_max;
+}
+
+double FixSLMShift::compute_vector(int n)
+{
+  if (n == 0) return last_max;
+  return static_cast<double>(n == 1 ? last_count : last_capped);
+}
+
+int FixSLMShift::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  for (int i = 0; i < n; i++) buf[i] = colour[list[i]];
+  return n;
+}
+
+void FixSLMShift::unpack_forward_comm(int n, int first, double *buf)
+{
+  for (int i = 0; i < n; i++) colour[first + i] = buf[i];
+}
+
+int FixSLMShift::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < NG; k++) buf[m++] = g[i][k];
+  return m;
+}
+
+void FixSLMShift::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < NG; k++) g[list[i]][k] += buf[m++];
+}
+
+double FixSLMShift::memory_usage()
+{
+  return (NG + 2.0) * nmax * sizeof(double) + 3.0 * atom->nmax * sizeof(double);
+}
+
+/* ----------------------------------------------------------------------
+   per-atom shift dr (also f_ID[1..3] in dumps): migrates and restarts
+------------------------------------------------------------------------- */
+
+void FixSLMShift::grow_arrays(int n)
+{
+  memory->grow(dr, n, 3, "slm/shift:dr");
+  array_atom = dr;
+}
+
+void FixSLMShift::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < 3; k++) dr[j][k] = dr[i][k];
+}
+
+void FixSLMShift::set_arrays(int i)
+{
+  dr[i][0] = dr[i][1] = dr[i][2] = 0.0;
+}
+
+int FixSLMShift::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < 3; k++) buf[k] = dr[i][k];
+  return 3;
+}
+
+int FixSLMShift::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < 3; k++) dr[nlocal][k] = buf[k];
+  return 3;
+}
+
+int FixSLMShift::pack_restart(int i, double *buf)
+{
+  buf[0] = 4;
+  for (int k = 0; k < 3; k++) buf[k + 1] = dr[i][k];
+  return 4;
+}
+
+void FixSLMShift::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  const int m = SLM::extra_start(extra, nlocal, nth);
+  for (int k = 0; k < 3; k++) dr[nlocal][k] = extra[nlocal][m + k];
+}
+
+int FixSLMShift::size_restart(int)
+{
+  return 4;
+}
+
+int FixSLMShift::maxsize_restart()
+{
+  return 4;
+}
