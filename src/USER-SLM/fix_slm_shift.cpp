@@ -30,16 +30,24 @@ static constexpr const char *CTX = "Fix slm/shift";
 
 /* ----------------------------------------------------------------------
    fix ID group slm/shift [coefficient A] [tensile R] [limit L] [surface C]
+                              [speed local|max]
 ------------------------------------------------------------------------- */
 
 FixSLMShift::FixSLMShift(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), hub(nullptr), list(nullptr), coef(4.0), tensile(0.2), cap(0.1),
-    csurf(0.85), dr(nullptr), registered(0), g(nullptr), iw0(nullptr), colour(nullptr), nmax(0), last_max(0.0), last_count(0), last_capped(0)
+    Fix(lmp, narg, arg), hub(nullptr), list(nullptr), coef(4.0), tensile(0.5), cap(0.1),
+    csurf(0.85), speed_max(0), dr(nullptr), registered(0), g(nullptr), iw0(nullptr),
+    colour(nullptr), nmax(0), last_max(0.0), last_count(0), last_capped(0)
 {
   int iarg = 3;
   while (iarg < narg) {
     const std::string kw = arg[iarg];
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
+    if (kw == "speed") {
+      if (!v) error->all(FLERR, "{}: keyword speed needs a value", CTX);
+      speed_max = SLM::choice(lmp, CTX, kw, v, {"local", "max"});
+      iarg += 2;
+      continue;
+    }
     if (kw != "coefficient" && kw != "tensile" && kw != "limit" && kw != "surface")
       error->all(FLERR, "{}: unknown keyword '{}'", CTX, kw);
     const double val = SLM::number(lmp, CTX, kw, v);
@@ -138,9 +146,12 @@ void FixSLMShift::post_integrate()
 /* ----------------------------------------------------------------------
    after the step, with the positions and volumes of its force evaluation
    (ghosts current), the shift of every liquid particle i of the group,
-     dr_i = -A h |v_i| dt sum_j V_j [1 + R (W_ij/W(dp_i))^4] grad_i W_ij
-   (Sun et al. 2017 with the particle's own speed instead of the largest;
-   dp_i = V_i^(1/dim)), its component along n_i removed on free-surface
+     dr_i = -A h U dt sum_j V_j [1 + R (W_ij/W(dp_i))^4] grad_i W_ij
+   (Sun et al. 2017; U = |v_i| by default, the largest liquid speed with
+   speed max, which lets one fast particle shift the whole melt; R = 0.5
+   rather than their 0.2, because with the cubic spline at h = 1.5 dx liquid
+   pairs up with the solid at the pool's walls and freezes there, doubly
+   dense: the coarse spot-melting pool became a crater; dp_i = V_i^(1/dim)), its component along n_i removed on free-surface
    particles (colour C < C_s) and within the kernel support of one (a free
    surface is not a concentration gradient to be levelled; C_s = 0.85 sits
    between the 0.735 of a flat surface's top layer and the 0.9 a disordered
@@ -164,7 +175,7 @@ void FixSLMShift::end_of_step()
     memory->create(iw0, nmax, "slm/shift:iw0");
   }
   for (int i = 0; i < nall; i++)
-    for (int k = 0; k < NG; k++) g[i][k] = 0.0;
+    g[i][0] = g[i][1] = g[i][2] = 0.0;
 
   const int dim = domain->dimension;
   const SLM::CubicSpline kern = hub->kernel;
@@ -180,6 +191,7 @@ void FixSLMShift::end_of_step()
   // the colour of pair slm/surface, owned -> ghost: the free-surface test
   for (int i = 0; i < nlocal; i++) colour[i] = state[i][FixSLM::COL_C];
   comm->forward_comm(this);
+  for (int i = 0; i < nall; i++) g[i][3] = colour[i];    // min over self and neighbours
   // per atom, owned and ghost: 1/W(dp) for the movers (liquid atoms of the
   // group), 0 for the others, which only contribute to the sums
   for (int i = 0; i < nall; i++) {
@@ -217,7 +229,7 @@ void FixSLMShift::end_of_step()
         g[i][0] += si * dx;
         g[i][1] += si * dy;
         g[i][2] += si * dz;
-        g[i][3] += colour[j] < csurf ? 1.0 : 0.0;
+        g[i][3] = std::min(g[i][3], colour[j]);
       }
       if (wj != 0.0) {
         const double q = W * wj, q2 = q * q;
@@ -225,7 +237,7 @@ void FixSLMShift::end_of_step()
         g[j][0] -= sj * dx;
         g[j][1] -= sj * dy;
         g[j][2] -= sj * dz;
-        g[j][3] += colour[i] < csurf ? 1.0 : 0.0;
+        g[j][3] = std::min(g[j][3], colour[i]);
       }
     }
   }
@@ -233,17 +245,28 @@ void FixSLMShift::end_of_step()
 
   const double dt = update->dt;
   double **v = atom->v;
+  auto speed_of = [&](int i) {
+    return std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+  };
+  double umax = 0.0;
+  if (speed_max) {
+    for (int i = 0; i < nlocal; i++)
+      if (iw0[i] != 0.0) umax = std::max(umax, speed_of(i));
+    MPI_Allreduce(MPI_IN_PLACE, &umax, 1, MPI_DOUBLE, MPI_MAX, world);
+  }
   double local_max = 0.0;
   bigint count = 0, capped = 0;
   for (int i = 0; i < nlocal; i++) {
     if (iw0[i] == 0.0) continue;    // solids stay put
     const double *s = state[i];
-    const double speed = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-    const double fac = -coef * kern.h * speed * dt;
+    const double fac = -coef * kern.h * (speed_max ? umax : speed_of(i)) * dt;
     double d[3] = {fac * g[i][0], fac * g[i][1], fac * g[i][2]};
-    if (colour[i] < csurf || g[i][3] > 0.5) {
+    // the projection ramps in over a colour band of 0.1 around C_s: a switch
+    // would turn round-off in C into different shifts on different ranks
+    const double wproj = std::min(1.0, std::max(0.0, (csurf + 0.05 - g[i][3]) * 10.0));
+    if (wproj > 0.0) {
       const double *n = s + FixSLM::COL_NX;
-      const double dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+      const double dn = wproj * (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]);
       for (int k = 0; k < 3; k++) d[k] -= dn * n[k];
     }
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -300,8 +323,13 @@ int FixSLMShift::pack_reverse_comm(int n, int first, double *buf)
 void FixSLMShift::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
-  for (int i = 0; i < n; i++)
-    for (int k = 0; k < NG; k++) g[list[i]][k] += buf[m++];
+  for (int i = 0; i < n; i++) {
+    double *gi = g[list[i]];
+    gi[0] += buf[m++];
+    gi[1] += buf[m++];
+    gi[2] += buf[m++];
+    gi[3] = std::min(gi[3], buf[m++]);
+  }
 }
 
 double FixSLMShift::memory_usage()

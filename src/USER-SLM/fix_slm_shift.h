@@ -45,9 +45,11 @@ class FixSLMShift : public Fix {
   double tensile;    // R of the anti-clustering term R (W/W(dp))^4
   double cap;        // largest shift per step, in particle spacings
   double csurf;      // colour below which a particle is on a free surface
+  int speed_max;     // 1: the largest liquid speed (Sun et al.), 0: the particle's own
   double **dr;       // per-atom shift found at the end of the last step
   int registered;    // atom callbacks added
-  // per-atom sums, owned + ghost: the gradient sum (3), free-surface neighbours
+  // per-atom sums, owned + ghost: the gradient sum (3), the smallest colour
+  // over the atom and its neighbours
   enum { NG = 4 };
   double **g;
   double *iw0;       // per atom 1/W(dp) for the particles that move, else 0
