@@ -199,6 +199,12 @@ CASES.update({
                         ["slm/flow", "delta", "'some'"]),
     "flow_delta_no_value": ([FLOWHUB], ["pair_style slm/flow delta"],
                             ["slm/flow", "delta", "needs a value"]),
+    "flow_wall_pressure_bad": ([FLOWHUB], ["pair_style slm/flow wall_pressure positive"],
+                               ["Pair style slm/flow", "keyword wall_pressure", "'positive'",
+                                "signed or nonnegative"]),
+    "flow_wall_pressure_no_value": ([FLOWHUB], ["pair_style slm/flow wall_pressure"],
+                                    ["Pair style slm/flow", "keyword wall_pressure",
+                                     "needs a value"]),
     "flow_unknown_keyword": ([FLOWHUB], ["pair_style slm/flow gamma 7"],
                              ["slm/flow", "unknown keyword", "'gamma'"]),
     # --- surface tension laws (material keywords)

@@ -146,6 +146,56 @@ def test_walls_hold_liquid_pool(lmp):
     assert np.all(st["phase"][~liq] == 0)    # the container stayed solid
 
 
+def _wall_force_on_liquid(lmp, wall_pressure, rho):
+    """A liquid slab on a solid floor (periodic in x and y, top free, no gravity), the
+    liquid at density rho (rho0 = 1000): the force on the liquid layer next to the
+    floor and on the layer three spacings above it (out of the floor's reach),
+    per particle, along z."""
+    dx = 1e-4
+    run_lines(lmp, [
+        "units si", "atom_style sph", "boundary p p f", "atom_modify map array",
+        f"lattice sc {dx} origin 0.5 0.5 0.5",
+        "region box block 0 6 0 6 -4 12", "create_box 2 box",
+        "region floor block 0 6 0 6 -4 0", "region layer block 0 6 0 6 0 8",
+        "create_atoms 1 region floor", "create_atoms 2 region layer",
+        f"mass * {1000 * dx ** 3}", f"neighbor {0.1 * dx} bin",
+        f"set type 2 sph/rho {rho}",
+        "fix hub all slm h 1.5e-4 temperature 300 "
+        f"material 1 {FLUID.format(state='solid')} material 2 {FLUID.format(state='liquid')}",
+        f"pair_style slm/flow wall_pressure {wall_pressure}", "pair_coeff * *",
+        "timestep 1e-6", "run 0"])
+    n = lmp.extract_global("nlocal")
+    z = lmp.numpy.extract_atom("x")[:n, 2]
+    fz = lmp.numpy.extract_atom("f")[:n, 2]
+    return fz[np.abs(z - 0.5 * dx) < 1e-9].copy(), fz[np.abs(z - 3.5 * dx) < 1e-9].copy()
+
+
+def test_wall_pressure_nonnegative_never_pulls():
+    """pair slm/flow wall_pressure: under tension (rho = 0.99 rho0, P = -40 Pa) the
+    Adami wall of the default (signed) takes the liquid's pressure, so the uniform
+    tension leaves the layer next to the floor as force-free as a layer in the bulk;
+    a nonnegative wall (P_w = 0) cannot pull, so the tension draws that layer off the
+    floor (+z), by the missing pull -P0 V sum_wall V_j grad W. Under compression both
+    are the same to the bit."""
+    forces = {}
+    for mode in ("signed", "nonnegative"):
+        for rho in (990, 1010):
+            inst = lammps_slm.lammps()
+            try:
+                forces[mode, rho] = _wall_force_on_liquid(inst, mode, rho)
+            finally:
+                inst.close()
+    bottom, bulk = forces["nonnegative", 990]
+    sbottom, sbulk = forces["signed", 990]
+    # P0 V^2 / dx: the scale of a pressure force on one particle
+    scale = 40.0 * (1e-4 ** 3) ** 2 / 1e-4 * 1e12
+    assert bottom.size == 36 and np.all(bottom > 0.05 * scale)
+    assert np.max(np.abs(sbottom)) <= 1e-6 * np.min(bottom)
+    assert np.max(np.abs(bulk)) <= 1e-6 * np.min(bottom)
+    for k in (0, 1):
+        assert np.array_equal(forces["signed", 1010][k], forces["nonnegative", 1010][k])
+
+
 @pytest.mark.parametrize("limit", ["acoustic", "viscous", "capillary", "thermal", "velocity",
                                    "acceleration"])
 def test_dt_picks_the_smallest_limit(lmp, limit):

@@ -14,7 +14,7 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 REPO = Path(__file__).resolve().parents[2]
-STYLES = {"fix": ["slm", "slm/temperature", "slm/dt", "slm/laser", "slm/loss"],
+STYLES = {"fix": ["slm", "slm/temperature", "slm/dt", "slm/laser", "slm/loss", "slm/shift"],
           "pair": ["slm/conduction", "slm/flow", "slm/surface"],
           "compute": ["slm/energy", "slm/meltpool"]}
 # registered too, but internal (created by other styles, no doc page)

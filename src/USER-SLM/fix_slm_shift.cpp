@@ -146,18 +146,18 @@ void FixSLMShift::post_integrate()
 /* ----------------------------------------------------------------------
    after the step, with the positions and volumes of its force evaluation
    (ghosts current), the shift of every liquid particle i of the group,
-     dr_i = -A h U dt sum_j V_j [1 + R (W_ij/W(dp_i))^4] grad_i W_ij
-   (Sun et al. 2017; U = |v_i| by default, the largest liquid speed with
-   speed max, which lets one fast particle shift the whole melt; R = 0.5
-   rather than their 0.2, because with the cubic spline at h = 1.5 dx liquid
-   pairs up with the solid at the pool's walls and freezes there, doubly
-   dense: the coarse spot-melting pool became a crater; dp_i = V_i^(1/dim)), its component along n_i removed on free-surface
-   particles (colour C < C_s) and within the kernel support of one (a free
-   surface is not a concentration gradient to be levelled; C_s = 0.85 sits
+     dr_i = -A h U dt sum_j V_j [1 + R (W_ij/W(dp_i))^4] grad_i W_ij,
+   dp_i = V_i^(1/dim) (Sun et al. 2017).  U = |v_i| by default; the largest
+   liquid speed with speed max, which lets one fast particle shift the whole
+   melt.  R = 0.5 rather than their 0.2: with the cubic spline at h = 1.5 dx
+   liquid pairs up with the solid at the pool's walls and freezes there,
+   doubly dense (the coarse spot-melting pool became a crater).  The
+   component along n_i is removed where the smallest colour over i and its
+   neighbours is below C_s - 0.05, and in part up to C_s + 0.05: a free
+   surface is not a concentration gradient to be levelled (C_s = 0.85 sits
    between the 0.735 of a flat surface's top layer and the 0.9 a disordered
-   interior reaches), and
-   |dr_i| <= L dp_i.  Velocities, masses and enthalpies stay: momentum, energy
-   and mass are untouched; the positions are regularised.
+   interior reaches).  |dr_i| <= L dp_i.  Velocities, masses and enthalpies
+   stay: momentum, energy and mass are untouched.
 ------------------------------------------------------------------------- */
 
 void FixSLMShift::end_of_step()
@@ -261,8 +261,8 @@ void FixSLMShift::end_of_step()
     const double *s = state[i];
     const double fac = -coef * kern.h * (speed_max ? umax : speed_of(i)) * dt;
     double d[3] = {fac * g[i][0], fac * g[i][1], fac * g[i][2]};
-    // the projection ramps in over a colour band of 0.1 around C_s: a switch
-    // would turn round-off in C into different shifts on different ranks
+    // the projection ramps in over a colour band of 0.1 around C_s, so that
+    // round-off in C cannot flip it
     const double wproj = std::min(1.0, std::max(0.0, (csurf + 0.05 - g[i][3]) * 10.0));
     if (wproj > 0.0) {
       const double *n = s + FixSLM::COL_NX;

@@ -26,7 +26,7 @@ using namespace LAMMPS_NS;
 
 PairSLMFlow::PairSLMFlow(LAMMPS *lmp) :
     PairSLM(lmp, "slm/flow"), rowmem(nullptr), coldmem(nullptr), row(nullptr), cold(nullptr),
-    ws(nullptr), delta(0.0), nmax(0), g{0.0, 0.0, 0.0}
+    ws(nullptr), delta(0.0), wall_floor(0), nmax(0), g{0.0, 0.0, 0.0}
 {
   comm_forward = 5;
   comm_reverse = NWS;
@@ -56,14 +56,23 @@ void PairSLMFlow::body_force(double *g)
 }
 
 /* ----------------------------------------------------------------------
-   pair_style slm/flow [delta VALUE]
+   pair_style slm/flow [delta VALUE] [wall_pressure signed|nonnegative]
 ------------------------------------------------------------------------- */
 
 void PairSLMFlow::settings(int narg, char **arg)
 {
   delta = 0.0;
+  wall_floor = 0;
   int iarg = 0;
   while (iarg < narg) {
+    if (strcmp(arg[iarg], "wall_pressure") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Pair style slm/flow: keyword wall_pressure needs a value");
+      wall_floor = SLM::choice(lmp, "Pair style slm/flow", "wall_pressure", arg[iarg + 1],
+                               {"signed", "nonnegative"});
+      iarg += 2;
+      continue;
+    }
     if (strcmp(arg[iarg], "delta") == 0) {
       delta = SLM::number(lmp, "Pair style slm/flow", "delta",
                           iarg + 1 < narg ? arg[iarg + 1] : nullptr);
@@ -396,7 +405,10 @@ void PairSLMFlow::wall_state()
     if (r[R_VOL] == 0.0 || c[Q_LIQ] > 0.5 || s[WS_W] <= 0.0) continue;
     const SLM::Material &m = hub->material(type[i]);
     const double inv = 1.0 / s[WS_W];
-    const double P = (s[WS_PW] + s[WS_GW]) * inv;
+    double P = (s[WS_PW] + s[WS_GW]) * inv;
+    // nonnegative: a wall pushes but never pulls (liquid in tension next to it,
+    // e.g. contracting as it cools at a melt-pool wall, is not drawn into it)
+    if (wall_floor && P < 0.0) P = 0.0;
     const double rho_w = m.rho_ref(state[i][FixSLM::COL_T]) + P / (m.sound * m.sound);
     r[R_P] = P;
     r[R_VOL] = mass[type[i]] / rho_w;
