@@ -101,7 +101,8 @@ def cmd_demo(a):
     out = Path(a.out)
     print("USER-SLM demo: laser spot melting of 304 stainless steel (SPEC 3.3), 1967 W, "
           "dx = 25 um (36 864 particles), 2 MPI ranks; the first 1.2 ms of the 3 ms pulse "
-          "(the coarse run is not stable to its end yet: doc/verification.md)")
+          "(the full coarse run reaches 3 ms with particle shifting, but as a crater and "
+          "losing particles from 2.2 ms: doc/verification.md)")
     res = spot_melting.run(resolution="short", np_ranks=a.np, outdir=out,
                            progress=_progress_printer())
     print(summary(res))
