@@ -173,8 +173,8 @@ def test_laser_restart_continues_exactly(tmp_path, np_):
 @pytest.mark.mpi
 @pytest.mark.verification
 def test_spot_melting_short(tmp_path):
-    """SPEC 3.3 at dx = 25 um on 2 ranks, the first 1.2 ms of the pulse (the coarse
-    run is not stable to 3 ms yet): no particle is lost (the deck stops on a lost
+    """SPEC 3.3 at dx = 25 um on 2 ranks, the first 1.2 ms of the pulse (the full
+    coarse run loses particles from 2.2 ms on): no particle is lost (the deck stops on a lost
     atom), a melt pool forms and grows, and the energy balance closes to 0.5 % of the
     deposited energy (issue 5)."""
     js = tmp_path / "spot.json"
