@@ -10,6 +10,7 @@ from conftest import write_deck
 from lammps_slm.run import read_dump, run_deck
 from test_flow_invariance import assert_same, run_case
 from test_surface import STYLES as SURFACE_STYLES
+from test_surface import assert_restart_exact
 from test_surface import geometry as surface_geometry
 
 LIQUID = ("material 1 density 1000 law constant cp 4000 k 0.6 state liquid "
@@ -107,17 +108,6 @@ def test_shift_ranks_and_newton(tmp_path):
 @pytest.mark.mpi
 def test_shift_restart_continues_exactly(tmp_path):
     """write_restart after 100 steps and 100 more from the restart file: the state of
-    200 uninterrupted steps (1e-12 relative); fix slm/shift keeps no state of its own."""
-    styles = SURFACE_STYLES + ["fix shift all slm/shift"]
-    straight = run_case(tmp_path, "straight", surface_geometry() + styles + ["run 200"], 2,
-                        by_site=False)
-    d = tmp_path / "two"
-    d.mkdir()
-    write_deck(d / "in.a", surface_geometry() + styles + ["run 100", "write_restart half.rst"])
-    run_deck(d / "in.a", np=2, cwd=d, log="log.a")
-    write_deck(d / "in.b", ["read_restart half.rst", "neighbor 1e-5 bin"] + styles +
-               ["run 100", "write_dump all custom final.dump id x y z vx vy vz f_hub[2] "
-                "modify sort id format float %.17g"])
-    run_deck(d / "in.b", np=2, cwd=d, log="log.b")
-    from test_flow_invariance import final_state
-    assert_same(straight, final_state(d, by_site=False), 1e-12)
+    200 uninterrupted steps (1e-12 relative): the shift pending at the restart is
+    per-atom restart data."""
+    assert_restart_exact(tmp_path, SURFACE_STYLES + ["fix shift all slm/shift"])

@@ -139,19 +139,25 @@ def test_surface_ranks_and_newton(tmp_path):
         assert_same(ref, got, 1e-10)
 
 
-@pytest.mark.mpi
-def test_surface_restart_continues_exactly(tmp_path):
-    straight = run_case(tmp_path, "straight", geometry() + STYLES + ["run 200"], 2, by_site=False)
+def assert_restart_exact(tmp_path, styles):
+    """The liquid cube with these styles on 2 ranks: write_restart after 100 steps and
+    100 more from the file give the state of 200 uninterrupted steps (1e-12 relative)."""
+    straight = run_case(tmp_path, "straight", geometry() + styles + ["run 200"], 2, by_site=False)
     d = tmp_path / "two"
     d.mkdir()
-    write_deck(d / "in.a", geometry() + STYLES + ["run 100", "write_restart half.rst"])
+    write_deck(d / "in.a", geometry() + styles + ["run 100", "write_restart half.rst"])
     run_deck(d / "in.a", np=2, cwd=d, log="log.a")
-    write_deck(d / "in.b", ["read_restart half.rst", "neighbor 1e-5 bin"] + STYLES +
+    write_deck(d / "in.b", ["read_restart half.rst", "neighbor 1e-5 bin"] + styles +
                ["run 100", "write_dump all custom final.dump id x y z vx vy vz f_hub[2] "
                 "modify sort id format float %.17g"])
     run_deck(d / "in.b", np=2, cwd=d, log="log.b")
     from test_flow_invariance import final_state
     assert_same(straight, final_state(d, by_site=False), 1e-12)
+
+
+@pytest.mark.mpi
+def test_surface_restart_continues_exactly(tmp_path):
+    assert_restart_exact(tmp_path, STYLES)
 
 
 def test_surface_columns_from_python(lmp):

@@ -184,7 +184,7 @@ void FixSLMShift::end_of_step()
   double **tk = hub->tk;
   double **state = hub->state;
   const int *mask = atom->mask;
-  for (int i = 0; i < nlocal; i++) dr[i][0] = dr[i][1] = dr[i][2] = 0.0;
+  // dr is zero here: post_integrate consumed it, new and migrated atoms bring 0
   auto spacing = [dim](double vol) {
     return dim == 3 ? std::cbrt(vol) : (dim == 2 ? std::sqrt(vol) : vol);
   };
