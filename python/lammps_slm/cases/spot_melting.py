@@ -13,7 +13,7 @@ DESCRIPTION = "melt-pool radius and depth of a 3 ms, 1967 W spot on 304 steel vs
 DECK_VARIABLES = True
 DECK = EXAMPLES / "spot_melting" / "in.spot_melting"
 # "short": the CI variant's first 1.2 ms (the coarse run reaches the end of the pulse
-# with particle shifting but loses particles through the block's faces from 2.3 ms,
+# with particle shifting but loses particles through the block's faces from 2.24 ms,
 # see doc/verification.md); the demo and the fast tier use it
 RESOLUTIONS = {"ci": {"dx": 25e-6}, "paper": {"dx": 12.5e-6},
                "short": {"dx": 25e-6, "tend": 1.2e-3}}
