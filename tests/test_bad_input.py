@@ -205,6 +205,12 @@ CASES.update({
     "flow_wall_pressure_no_value": ([FLOWHUB], ["pair_style slm/flow wall_pressure"],
                                     ["Pair style slm/flow", "keyword wall_pressure",
                                      "needs a value"]),
+    "flow_wall_gradient_bad": ([FLOWHUB], ["pair_style slm/flow wall_gradient wendland"],
+                               ["Pair style slm/flow", "keyword wall_gradient", "'wendland'",
+                                "spline or peak"]),
+    "flow_wall_gradient_no_value": ([FLOWHUB], ["pair_style slm/flow delta 0.1 wall_gradient"],
+                                    ["Pair style slm/flow", "keyword wall_gradient",
+                                     "needs a value"]),
     "flow_unknown_keyword": ([FLOWHUB], ["pair_style slm/flow gamma 7"],
                              ["slm/flow", "unknown keyword", "'gamma'"]),
     # --- surface tension laws (material keywords)

@@ -196,6 +196,71 @@ def test_wall_pressure_nonnegative_never_pulls():
         assert np.array_equal(forces["signed", 1010][k], forces["nonnegative", 1010][k])
 
 
+def _liquid_solid_push(lmp, wall_gradient, sep, layer=False):
+    """A compressed liquid (rho = 1.01 rho0, P = +40 Pa) at SEP spacings above a solid
+    (no gravity): one liquid particle over one solid particle, or (LAYER) a liquid
+    layer over the top of a solid floor, periodic in x and y. The z-force per liquid
+    particle."""
+    dx = 1e-4
+    cmds = ["units si", "atom_style sph", f"boundary {'p p f' if layer else 'f f f'}",
+            "atom_modify map array", f"lattice sc {dx} origin 0.5 0.5 0.5"]
+    if layer:
+        cmds += ["region box block 0 6 0 6 -4 4", "create_box 2 box",
+                 "region floor block 0 6 0 6 -4 0", "create_atoms 1 region floor",
+                 "region layer block 0 6 0 6 0 1", "create_atoms 2 region layer"]
+    else:
+        cmds += ["region box block -3 3 -3 3 -3 3", "create_box 2 box",
+                 "create_atoms 1 single 0 0 -1", "create_atoms 2 single 0 0 0"]
+    run_lines(lmp, cmds + [
+        "group liquid type 2",
+        f"displace_atoms liquid move 0 0 {(sep - 1.0) * dx} units box",
+        f"mass * {1000 * dx ** 3}", f"neighbor {0.1 * dx} bin",
+        "set type 2 sph/rho 1010",
+        "fix hub all slm h 1.5e-4 temperature 300 "
+        f"material 1 {FLUID.format(state='solid')} material 2 {FLUID.format(state='liquid')}",
+        f"pair_style slm/flow wall_gradient {wall_gradient}", "pair_coeff * *",
+        "timestep 1e-6", "run 0"])
+    n = lmp.extract_global("nlocal")
+    liq = lmp.numpy.extract_atom("type")[:n] == 2
+    return lmp.numpy.extract_atom("f")[:n, 2][liq].copy()
+
+
+def test_wall_gradient_peak_keeps_the_push_of_close_walls():
+    """pair slm/flow wall_gradient: a compressed liquid brought closer than one spacing
+    to a solid. With the spline, whose gradient falls to 0 at r = 0, the push of a
+    solid particle on a liquid one fades below 2h/3 (= dx at h = 1.5 dx): at 0.2 dx it
+    is 0.36 of its push at dx, the lack of resistance behind liquid pairing up with a
+    wall. With peak it stays at its value at 2h/3. A liquid layer over a floor: peak
+    pushes at least as hard as the spline at every gap, and at a full spacing, where
+    no pair is inside 2h/3, both are the same (to round-off: r and 2h/3 may differ by
+    an ulp where the gradient is flat)."""
+    seps = [1.0, 0.8, 0.6, 0.4, 0.2]
+    fz = {}
+    for layer in (False, True):
+        for mode in ("spline", "peak"):
+            for sep in seps:
+                inst = lammps_slm.lammps()
+                try:
+                    f = _liquid_solid_push(inst, mode, sep, layer)
+                finally:
+                    inst.close()
+                assert f.size == (36 if layer else 1)
+                assert np.ptp(f) <= 1e-9 * abs(f.mean())    # a uniform layer
+                fz[layer, mode, sep] = f.mean()
+    pair = {m: np.array([fz[False, m, s] for s in seps]) for m in ("spline", "peak")}
+    # one pair: -V^2 (P_f + P_w) W'(r), P_w = P_f; the spline's W'(q) = 3 q (3q/4 - 1)
+    q = np.array(seps) / 1.5    # r / h with h = 1.5 dx
+    shape = q * (3.0 - 2.25 * q) / (2.0 / 3.0 * (3.0 - 1.5))
+    assert pair["spline"][0] > 0
+    assert np.allclose(pair["spline"] / pair["spline"][0], shape, rtol=1e-9, atol=0)
+    assert np.allclose(pair["peak"], pair["spline"][0], rtol=1e-9, atol=0)
+    layer = {m: np.array([fz[True, m, s] for s in seps]) for m in ("spline", "peak")}
+    assert layer["spline"][0] > 0
+    assert abs(layer["peak"][0] - layer["spline"][0]) <= 1e-12 * layer["spline"][0]
+    assert np.all(layer["peak"] >= layer["spline"] * (1 - 1e-12))
+    assert np.all(layer["peak"][1:] > layer["spline"][1:] * (1 + 1e-3))
+
+
 @pytest.mark.parametrize("limit", ["acoustic", "viscous", "capillary", "thermal", "velocity",
                                    "acceleration"])
 def test_dt_picks_the_smallest_limit(lmp, limit):

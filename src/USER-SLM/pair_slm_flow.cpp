@@ -26,7 +26,7 @@ using namespace LAMMPS_NS;
 
 PairSLMFlow::PairSLMFlow(LAMMPS *lmp) :
     PairSLM(lmp, "slm/flow"), rowmem(nullptr), coldmem(nullptr), row(nullptr), cold(nullptr),
-    ws(nullptr), delta(0.0), wall_floor(0), nmax(0), g{0.0, 0.0, 0.0}
+    ws(nullptr), delta(0.0), wall_floor(0), wall_peak(0), nmax(0), g{0.0, 0.0, 0.0}
 {
   comm_forward = 5;
   comm_reverse = NWS;
@@ -57,14 +57,24 @@ void PairSLMFlow::body_force(double *g)
 
 /* ----------------------------------------------------------------------
    pair_style slm/flow [delta VALUE] [wall_pressure signed|nonnegative]
+                       [wall_gradient spline|peak]
 ------------------------------------------------------------------------- */
 
 void PairSLMFlow::settings(int narg, char **arg)
 {
   delta = 0.0;
   wall_floor = 0;
+  wall_peak = 0;
   int iarg = 0;
   while (iarg < narg) {
+    if (strcmp(arg[iarg], "wall_gradient") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Pair style slm/flow: keyword wall_gradient needs a value");
+      wall_peak = SLM::choice(lmp, "Pair style slm/flow", "wall_gradient", arg[iarg + 1],
+                              {"spline", "peak"});
+      iarg += 2;
+      continue;
+    }
     if (strcmp(arg[iarg], "wall_pressure") == 0) {
       if (iarg + 1 >= narg)
         error->all(FLERR, "Pair style slm/flow: keyword wall_pressure needs a value");
@@ -251,6 +261,7 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
   const double dfac = delta * kern.h;
   const double gx = g[0], gy = g[1], gz = g[2];
   const double mu2 = mu + mu;
+  const double rpeak = 2.0 * kern.h / 3.0, dwpeak = kern.dwdr(rpeak);
   const int inum = list->inum;
   const int *const ilist = list->ilist;
   const int *const numneigh = list->numneigh;
@@ -293,7 +304,13 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
       const double re = rsq + eta2;
       const double d = 1.0 / (rsq * re);
       const double r = std::sqrt(rsq);
-      const double a = kern.dwdr_inside(r) * (r * d);
+      double a = kern.dwdr_inside(r) * (r * d);
+      // wall_gradient peak: a liquid-solid pair closer than 2h/3 keeps the
+      // spline's steepest gradient (Thomas & Couchman 1992), so a wall's push and
+      // the compression that continuity registers do not fade as the liquid
+      // closes in on a fixed particle; pairs at a lattice spacing or more (h <= 1.5
+      // dx) are untouched
+      if (GENERAL && wall_peak && liqi != liqj && r < rpeak) a = dwpeak * (r * d);
       // continuity with the walls' true velocity (0), viscosity with the mirror
       const double dvx = vxi - rj[R_VX], dvy = vyi - rj[R_VY], dvz = vzi - rj[R_VZ];
       const double dwx = GENERAL ? wxi - qj[Q_WX] : dvx;

@@ -46,6 +46,7 @@ class PairSLMFlow : public PairSLM {
   double **ws;
   double delta;    // density diffusion coefficient (0: off)
   int wall_floor;  // 1: wall pressures below 0 are set to 0 (keyword wall_pressure)
+  int wall_peak;   // 1: liquid-solid pairs inside 2h/3 use the peak W' (keyword wall_gradient)
   int nmax;
   double g[3];     // body force per unit mass, for walls and diffusion
   void body_force(double *g);

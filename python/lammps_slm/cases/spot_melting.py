@@ -43,6 +43,13 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     outdir.mkdir(parents=True, exist_ok=True)
     wall, log = run_deck(DECK, dict(cfg, out="spot.dump"), np=np_ranks, cwd=outdir,
                          log="log.spot", progress=progress)
+    return evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot)
+
+
+def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
+    """The metrics, criteria and table of a finished run of the deck whose output
+    (out=spot.dump) is in OUTDIR, e.g. one started by hand with 'slm run'."""
+    outdir = Path(outdir)
     h = np.loadtxt(outdir / "spot.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
