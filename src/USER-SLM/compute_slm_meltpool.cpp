@@ -69,7 +69,6 @@ ComputeSLMMeltpool::ComputeSLMMeltpool(LAMMPS *lmp, int narg, char **arg) :
     const std::string kw = arg[iarg];
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
     if (kw == "criterion") {
-      if (!v) error->all(FLERR, "{}: keyword criterion needs a value", CTX);
       criterion = SLM::choice(lmp, CTX, kw, v, {"liquid", "isotherm"});
       iarg += 2;
     } else if (kw == "top") {

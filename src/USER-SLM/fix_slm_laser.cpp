@@ -94,16 +94,14 @@ FixSLMLaser::FixSLMLaser(LAMMPS *lmp, int narg, char **arg) :
       use_path = 1;
       iarg += 2;
     } else if (kw == "depth") {
-      if (!value(1)) error->all(FLERR, "{}: keyword depth needs a value", ctx);
-      depth_surface = SLM::choice(lmp, ctx, kw, arg[iarg + 1], {"plane", "surface"});
+      depth_surface = SLM::choice(lmp, ctx, kw, value(1), {"plane", "surface"});
       iarg += 2;
       if (!depth_surface) {
         zplane = SLM::number(lmp, ctx, "depth plane", value(0));
         iarg += 1;
       }
     } else if (kw == "deposit") {
-      if (!value(1)) error->all(FLERR, "{}: keyword deposit needs a value", ctx);
-      exact = SLM::choice(lmp, ctx, kw, arg[iarg + 1], {"point", "exact"});
+      exact = SLM::choice(lmp, ctx, kw, value(1), {"point", "exact"});
       iarg += 2;
     } else if (kw == "cell") {
       cell = SLM::number(lmp, ctx, kw, value(1));

@@ -43,7 +43,6 @@ FixSLMShift::FixSLMShift(LAMMPS *lmp, int narg, char **arg) :
     const std::string kw = arg[iarg];
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
     if (kw == "speed") {
-      if (!v) error->all(FLERR, "{}: keyword speed needs a value", CTX);
       speed_max = SLM::choice(lmp, CTX, kw, v, {"local", "max"});
       iarg += 2;
       continue;

@@ -46,7 +46,6 @@ void PairSLMConduction::settings(int narg, char **arg)
     const std::string kw = arg[iarg];
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
     if (kw == "surface") {
-      if (!v) error->all(FLERR, "{}: keyword surface needs a value", ctx);
       image = SLM::choice(lmp, ctx, kw, v, {"none", "image"});
     } else {
       error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);

@@ -19,7 +19,7 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
+#include <string>
 
 using namespace LAMMPS_NS;
 
@@ -65,34 +65,23 @@ void PairSLMFlow::settings(int narg, char **arg)
   delta = 0.0;
   wall_floor = 0;
   wall_peak = 0;
+  const char *ctx = "Pair style slm/flow";
   int iarg = 0;
   while (iarg < narg) {
-    if (strcmp(arg[iarg], "wall_gradient") == 0) {
-      if (iarg + 1 >= narg)
-        error->all(FLERR, "Pair style slm/flow: keyword wall_gradient needs a value");
-      wall_peak = SLM::choice(lmp, "Pair style slm/flow", "wall_gradient", arg[iarg + 1],
-                              {"spline", "peak"});
-      iarg += 2;
-      continue;
-    }
-    if (strcmp(arg[iarg], "wall_pressure") == 0) {
-      if (iarg + 1 >= narg)
-        error->all(FLERR, "Pair style slm/flow: keyword wall_pressure needs a value");
-      wall_floor = SLM::choice(lmp, "Pair style slm/flow", "wall_pressure", arg[iarg + 1],
-                               {"signed", "nonnegative"});
-      iarg += 2;
-      continue;
-    }
-    if (strcmp(arg[iarg], "delta") == 0) {
-      delta = SLM::number(lmp, "Pair style slm/flow", "delta",
-                          iarg + 1 < narg ? arg[iarg + 1] : nullptr);
+    const std::string kw = arg[iarg];
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
+    if (kw == "wall_gradient") {
+      wall_peak = SLM::choice(lmp, ctx, kw, v, {"spline", "peak"});
+    } else if (kw == "wall_pressure") {
+      wall_floor = SLM::choice(lmp, ctx, kw, v, {"signed", "nonnegative"});
+    } else if (kw == "delta") {
+      delta = SLM::number(lmp, ctx, kw, v);
       if (delta < 0.0 || delta > 1.0)
-        error->all(FLERR, "Pair style slm/flow: keyword delta value {} must be in [0,1]",
-                   arg[iarg + 1]);
-      iarg += 2;
+        error->all(FLERR, "{}: keyword delta value {} must be in [0,1]", ctx, v);
     } else {
-      error->all(FLERR, "Pair style slm/flow: unknown keyword '{}'", arg[iarg]);
+      error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);
     }
+    iarg += 2;
   }
 }
 

@@ -72,13 +72,10 @@ void PairSLMSurface::settings(int narg, char **arg)
       if (!(threshold > 0.0 && threshold <= 1.0))
         error->all(FLERR, "{}: keyword threshold value {} must be in (0,1]", ctx, v);
     } else if (kw == "delta") {
-      if (!v) error->all(FLERR, "{}: keyword delta needs a value", ctx);
       balanced = SLM::choice(lmp, ctx, kw, v, {"plain", "balanced"});
     } else if (kw == "curvature") {
-      if (!v) error->all(FLERR, "{}: keyword curvature needs a value", ctx);
       tangent = SLM::choice(lmp, ctx, kw, v, {"morris", "tangent"});
     } else if (kw == "normal") {
-      if (!v) error->all(FLERR, "{}: keyword normal needs a value", ctx);
       normal_corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected"});
     } else if (kw == "normal_turn") {
       const double deg = SLM::number(lmp, ctx, kw, v);
@@ -86,7 +83,6 @@ void PairSLMSurface::settings(int narg, char **arg)
         error->all(FLERR, "{}: keyword normal_turn value {} must be in [0,90] degrees", ctx, v);
       max_turn = deg * M_PI / 180.0;
     } else if (kw == "gradient") {
-      if (!v) error->all(FLERR, "{}: keyword gradient needs a value", ctx);
       corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected", "surface"});
     } else {
       error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);

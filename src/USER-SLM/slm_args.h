@@ -30,9 +30,11 @@ inline double number(LAMMPS_NS::LAMMPS *lmp, const std::string &ctx, const std::
 }
 
 // the index of value v among the options of keyword kw, or an error listing them
+// (v may be null: missing)
 inline int choice(LAMMPS_NS::LAMMPS *lmp, const std::string &ctx, const std::string &kw,
                   const char *v, const std::vector<std::string> &options)
 {
+  if (!v) lmp->error->all(FLERR, "{}: keyword {} needs a value", ctx, kw);
   for (size_t k = 0; k < options.size(); k++)
     if (options[k] == v) return static_cast<int>(k);
   std::string list = options[0];
