@@ -82,7 +82,8 @@ def full(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_full", progress=pr
                         "pair hybrid/overlay sph/taitwater/morris sph/heatconduction + fix sph "
                         "(built-in SPH package)",
                         "pair hybrid/overlay slm/flow slm/conduction slm/surface + fix slm + "
-                        "fix slm/laser + fix slm/loss (the complete model)",
+                        "fix slm/laser + fix slm/loss + fix slm/shift (the complete model, "
+                        "settings of the spot deck)",
                         n, steps, ranks, reps, outdir, progress)
 
 
