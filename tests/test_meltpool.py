@@ -19,7 +19,7 @@ import pytest
 
 import lammps_slm
 from conftest import STEEL, write_deck
-from lammps_slm.meltpool import COLUMNS, cross_section_png, meltpool_frames
+from lammps_slm.meltpool import COLUMNS, connected_pool, cross_section_png, meltpool_frames
 from lammps_slm.run import read_dump, read_thermo, run_deck
 
 def _have_mda():
@@ -149,6 +149,36 @@ def test_liquid_criterion_matches_particle_geometry(tmp_path):
     assert liq[7] == pytest.approx((liq[4] + liq[5]) / 4, rel=1e-15)
     assert liq[8] == pytest.approx(n * DX ** 3, rel=1e-12)
     assert liq[9] == pytest.approx(n * MASS, rel=1e-12)
+
+
+def test_connected_pool_leaves_out_droplets():
+    """connected_pool on a constructed lattice: a liquid hemisphere (radius 6 dx) in a
+    solid block, a detached droplet outside it and a liquid chain touching it at one
+    spacing. The pool is the hemisphere with the chain, measured exactly as the
+    liquid extents (largest distance + dx/2, lowest particle - dx/2); the droplet only
+    counts as outside."""
+    dx, n = 1.0e-5, 24
+    g = (np.arange(n) + 0.5) * dx
+    x, y, z = (a.ravel() for a in np.meshgrid(g, g, g, indexing="ij"))
+    top, c = n * dx, 12 * dx
+    liquid = (x - c) ** 2 + (y - c) ** 2 + (z - top) ** 2 < (6 * dx) ** 2
+    r = np.hypot(x - c, y - c)
+    chain = (np.abs(y - c - 0.5 * dx) < 1e-12) & (z > top - dx) \
+        & (x > c + 6 * dx) & (x < c + 8 * dx)
+    assert chain.sum() == 2 and not (chain & liquid).any()
+    drop = (r > 10 * dx) & (z > top - dx) & (x < 2 * dx) & (y < 2 * dx)
+    pos = np.c_[x, y, z]
+    got = connected_pool(pos, liquid | chain | drop, link=1.5 * dx, axis=(c, c), top=top,
+                         spacing=dx)
+    body = liquid | chain
+    assert got["particles"] == body.sum() and got["outside"] == drop.sum() > 0
+    assert got["radius"] == pytest.approx(r[body].max() + 0.5 * dx, rel=1e-14)
+    assert r[chain].max() == r[body].max() and got["radius"] < r[drop].min()
+    assert got["depth"] == pytest.approx(top - (z[liquid].min() - 0.5 * dx), rel=1e-14)
+    # a gap of two spacings separates: the droplet alone is not linked at 1.5 dx
+    assert connected_pool(pos, drop, 1.5 * dx, (c, c), top, dx)["outside"] == 0
+    assert connected_pool(pos, np.zeros(len(x), bool), 1.5 * dx, (c, c), top, dx) == \
+        {"radius": 0.0, "depth": 0.0, "particles": 0, "outside": 0}
 
 
 def test_no_pool_gives_zero_extents():

@@ -8,6 +8,8 @@ so a dump of a state gives what the compute gave in the run:
   frames so far.
 * ``cross_section_png(dump, out_png, ...)``: the temperature on a thin slab through the
   beam axis with the outline of the pool.
+* ``connected_pool(positions, liquid, ...)``: the pool as the largest connected body of
+  liquid, without the droplets that spray lands outside it.
 
 The dump needs the columns ``id type x y z mass``, the density (``compute property/atom
 rho``) and the temperature and phase of fix slm (``f_hub[2]``, ``f_hub[4]``), written
@@ -339,6 +341,31 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
     plt.close(fig)
     m["png"] = str(out_png)
     return m
+
+
+def connected_pool(positions, liquid, link, axis, top, spacing):
+    """The melt pool as the largest cluster of liquid particles, two of them linked when
+    closer than ``link``: droplets thrown out of the pool, which the compute's
+    ``criterion liquid`` counts wherever they land, are left out. Extents as the compute
+    measures the liquid: radius = largest distance of a cluster particle from the
+    vertical beam axis ``axis`` = (X, Y) plus spacing/2, depth = ``top`` - (lowest
+    cluster particle - spacing/2). Returns radius, depth, the cluster's particle count
+    and the count of liquid particles outside it (all 0 without liquid)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+    p = np.asarray(positions, float)[np.asarray(liquid, bool)]
+    if len(p) == 0:
+        return {"radius": 0.0, "depth": 0.0, "particles": 0, "outside": 0}
+    pairs = cKDTree(p).query_pairs(link, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(p),) * 2)
+    _, label = connected_components(graph, directed=False)
+    counts = np.bincount(label)
+    pool = p[label == counts.argmax()]
+    r = np.hypot(pool[:, 0] - axis[0], pool[:, 1] - axis[1])
+    return {"radius": float(r.max() + 0.5 * spacing),
+            "depth": float(max(0.0, top - (pool[:, 2].min() - 0.5 * spacing))),
+            "particles": int(counts.max()), "outside": int(len(p) - counts.max())}
 
 
 def _pyplot():

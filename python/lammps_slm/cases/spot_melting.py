@@ -23,6 +23,7 @@ REFERENCE = {"experiment, He et al. 2003": (0.48, 0.26),
              "Afrasiabi et al. 2021 (SPH)": (0.43, 0.27),
              "Bykov et al. 2022 (SPH, the paper)": (0.44, 0.27)}
 EXP_RADIUS, EXP_DEPTH, PAPER_TMAX = 0.48e-3, 0.26e-3, 3128.0
+LXY, LZ = 1.2e-3, 0.4e-3    # the block of the deck (m)
 HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
                 "laser_energy", "loss_energy", "kinetic", "residual", "radius", "depth",
                 "peak_radius", "peak_depth", "volume", "radius_TL", "depth_TL", "vmax"]
@@ -34,6 +35,10 @@ def table(m):
         rows.append(f"{name:38s} {r:10.3f} {r / 0.48 - 1:+7.1%} {d:9.3f} {d / 0.26 - 1:+7.1%}")
     rows.append(f"{'USER-SLM, dx = %g um' % (m['dx'] * 1e6):38s} {m['radius_mm']:10.3f} "
                 f"{m['radius_deviation']:+7.1%} {m['depth_mm']:9.3f} {m['depth_deviation']:+7.1%}")
+    if "pool_radius_mm" in m:
+        r, d = m["pool_radius_mm"], m["pool_depth_mm"]
+        rows.append(f"{'  the pool without droplets (%d outside)' % m['liquid_outside_pool']:38s} "
+                    f"{r:10.3f} {r / 0.48 - 1:+7.1%} {d:9.3f} {d / 0.26 - 1:+7.1%}")
     return "\n".join(rows)
 
 
@@ -80,6 +85,17 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     if resolution == "paper":
         for k in ("radius_deviation", "depth_deviation"):
             crit[k] = {"value": abs(m[k]), "max": 0.05, "passed": abs(m[k]) <= 0.05}
+    end_dump = outdir / "spot.dump.end"
+    if end_dump.is_file():
+        # the pool without the droplets that land outside it (links < 1.5 dx)
+        from ..meltpool import connected_pool
+        from ..run import read_dump
+        f = read_dump(end_dump)[-1][1]
+        cp = connected_pool(np.c_[f["x"], f["y"], f["z"]], f["f_hub[4]"] > 0.5,
+                            link=1.5 * cfg["dx"], axis=(0.5 * LXY, 0.5 * LXY), top=LZ,
+                            spacing=cfg["dx"])
+        m.update({"pool_radius_mm": cp["radius"] * 1e3, "pool_depth_mm": cp["depth"] * 1e3,
+                  "liquid_outside_pool": cp["outside"]})
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
     if plot:
         from ..meltpool import cross_section_png
