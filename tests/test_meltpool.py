@@ -175,7 +175,7 @@ def test_connected_pool_leaves_out_droplets():
     assert got["radius"] == pytest.approx(r[body].max() + 0.5 * dx, rel=1e-14)
     assert r[chain].max() == r[body].max() and got["radius"] < r[drop].min()
     assert got["depth"] == pytest.approx(top - (z[liquid].min() - 0.5 * dx), rel=1e-14)
-    # a gap of two spacings separates: the droplet alone is not linked at 1.5 dx
+    # alone, the droplet is the pool; no liquid, no pool
     assert connected_pool(pos, drop, 1.5 * dx, (c, c), top, dx)["outside"] == 0
     assert connected_pool(pos, np.zeros(len(x), bool), 1.5 * dx, (c, c), top, dx) == \
         {"radius": 0.0, "depth": 0.0, "particles": 0, "outside": 0}

@@ -30,15 +30,15 @@ HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH"
 
 
 def table(m):
+    def row(name, r, d):
+        return (f"{name:38s} {r:10.3f} {r / 0.48 - 1:+7.1%} "
+                f"{d:9.3f} {d / 0.26 - 1:+7.1%}")
     rows = [f"{'source':38s} {'radius mm':>10} {'dev':>7} {'depth mm':>9} {'dev':>7}"]
-    for name, (r, d) in REFERENCE.items():
-        rows.append(f"{name:38s} {r:10.3f} {r / 0.48 - 1:+7.1%} {d:9.3f} {d / 0.26 - 1:+7.1%}")
-    rows.append(f"{'USER-SLM, dx = %g um' % (m['dx'] * 1e6):38s} {m['radius_mm']:10.3f} "
-                f"{m['radius_deviation']:+7.1%} {m['depth_mm']:9.3f} {m['depth_deviation']:+7.1%}")
+    rows += [row(name, r, d) for name, (r, d) in REFERENCE.items()]
+    rows.append(row("USER-SLM, dx = %g um" % (m["dx"] * 1e6), m["radius_mm"], m["depth_mm"]))
     if "pool_radius_mm" in m:
-        r, d = m["pool_radius_mm"], m["pool_depth_mm"]
-        rows.append(f"{'  the pool without droplets (%d outside)' % m['liquid_outside_pool']:38s} "
-                    f"{r:10.3f} {r / 0.48 - 1:+7.1%} {d:9.3f} {d / 0.26 - 1:+7.1%}")
+        rows.append(row("  the pool without droplets (%d outside)" % m["liquid_outside_pool"],
+                        m["pool_radius_mm"], m["pool_depth_mm"]))
     return "\n".join(rows)
 
 
