@@ -186,3 +186,6 @@ def test_spot_melting_short(tmp_path):
     assert m["t_end_s"] >= 1.2e-3 * (1 - 1e-9)
     assert m["energy_residual_rel"] <= 5e-3
     assert m["depth_mm"] > 0.05 and m["radius_mm"] > 0.2
+    # the connected pool is part of the liquid: it can only be smaller
+    assert 0.2 < m["pool_radius_mm"] <= m["radius_mm"]
+    assert 0.05 < m["pool_depth_mm"] <= m["depth_mm"]

@@ -181,6 +181,78 @@ def test_connected_pool_leaves_out_droplets():
         {"radius": 0.0, "depth": 0.0, "particles": 0, "outside": 0}
 
 
+# two droplets of 14 liquid particles (radius 1.5 dx about a corner lattice point of
+# the bottom layer), one in each half along x, at least 2.2 dx from the liquid of the
+# ellipsoid (which reaches down to z = 3.24 dx); their atom IDs are smaller than any of
+# the pool's, so the largest cluster is not the one with the smallest label
+DROPS = ((1 * DX, 1 * DX, 0.0), (18 * DX, 14 * DX, 0.0))
+CON = f"compute con all slm/meltpool pool connected axis {CENTRE[0]} {CENTRE[1]}"
+CON_ALL = f"compute conall all slm/meltpool axis {CENTRE[0]} {CENTRE[1]}"
+
+
+def droplet_deck(newton="on", computes=()):
+    hot = "+".join(f"((x-{a})^2+(y-{b})^2+(z-{c})^2<{(1.5 * DX) ** 2 * (1 + 1e-9)})"
+                   for a, b, c in DROPS)
+    lines = deck(newton=newton, computes=computes)
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("variable T"))
+    lines[k:k + 1] = [lines[k].replace("variable T", "variable Tpool"),
+                      f"variable T atom ternary({hot},{TL + A},v_Tpool)"]
+    return lines
+
+
+def test_connected_pool_compute(tmp_path):
+    """pool connected on a pool with two detached droplets: the cluster is the pool, and
+    its extents, volume and mass are those of the liquid particles outside the
+    droplets, as measured by connected_pool on the dump; Tmax stays the group's; pool
+    all takes the droplets in (depth down to the bottom)."""
+    dump = tmp_path / "state.dump"
+    v = run_in_process(droplet_deck(computes=[CON, CON_ALL, "run 0"]), ["con", "conall"], dump)
+    con, every = v["con"], v["conall"]
+    step, fr = read_dump(dump)[-1]
+    x = np.column_stack([fr["x"], fr["y"], fr["z"]])
+    liquid = fr["f_hub[4]"] > 0.5
+    drop = np.zeros(len(x), bool)
+    for d in DROPS:
+        drop |= np.sum((x - d) ** 2, axis=1) < (1.5 * DX) ** 2 * (1 + 1e-9)
+    assert drop.sum() == 28 and liquid[drop].all()
+    body = liquid & ~drop
+    assert body.sum() > 200 and np.min(x[body, 2]) > 3 * DX
+    top = x[:, 2].max() + DX / 2
+    py = connected_pool(x, liquid, H, CENTRE[:2], top, DX)
+    assert py["particles"] == body.sum() and py["outside"] == 28
+    p = x[body]
+    assert con[4] == pytest.approx(np.ptp(p[:, 0]) + DX, rel=1e-12)
+    assert con[5] == pytest.approx(np.ptp(p[:, 1]) + DX, rel=1e-12)
+    assert con[6] == pytest.approx(py["depth"], rel=1e-12)
+    assert con[7] == pytest.approx(py["radius"], rel=1e-12)
+    assert con[8] == pytest.approx(body.sum() * DX ** 3, rel=1e-12)
+    assert con[9] == pytest.approx(body.sum() * MASS, rel=1e-12)
+    assert np.array_equal(con[:4], every[:4])
+    assert every[6] == pytest.approx(top + DX / 2, rel=1e-12)
+    assert every[8] == pytest.approx(liquid.sum() * DX ** 3, rel=1e-12)
+    assert every[7] > con[7]
+
+
+@pytest.mark.mpi
+def test_connected_ranks_and_newton(tmp_path):
+    """pool connected with the pool across the rank boundary and a droplet in each
+    half: 1 and 2 ranks, newton on and off, identical vectors."""
+    thermo = ["thermo 1", "thermo_style custom step c_con[*]",
+              "thermo_modify format float %.17g", "run 2"]
+    rows = {}
+    for np_, newton in ((1, "on"), (2, "on"), (2, "off")):
+        d = tmp_path / f"np{np_}_{newton}"
+        d.mkdir()
+        write_deck(d / "in.mp", droplet_deck(newton, [CON] + thermo))
+        run_deck(d / "in.mp", np=np_, cwd=d)
+        rows[(np_, newton)] = read_thermo(d / "log.lammps")
+    ref = rows[(1, "on")]
+    assert ref["c_con[7]"][-1] == pytest.approx(5 * DX, rel=1e-12) and ref["c_con[9]"][-1] > 200 * DX ** 3
+    for key, got in rows.items():
+        for col in ref:
+            assert np.array_equal(ref[col], got[col]), (key, col)
+
+
 def test_no_pool_gives_zero_extents():
     """All solid: Tmax and its position, every extent, volume and mass zero."""
     lines = [("variable T atom 1500+1e-3*x" if ln.startswith("variable T") else ln)
@@ -274,9 +346,9 @@ def test_2d(tmp_path, part):
 PULSE = "1+0.5*sin(PI*step/12)"
 
 
-def pulse_deck(steps, computes=(ISO, LIQ)):
+def pulse_deck(steps, computes=(ISO, LIQ, CON)):
     return deck(computes=list(computes) + ["thermo 1", "thermo_style custom step c_iso[5] "
-                                           "c_iso[12] c_liq[5] c_liq[12]", f"run {steps}"],
+                                           "c_iso[12] c_liq[5] c_liq[12] c_con[5] c_con[12]", f"run {steps}"],
                 size=PULSE)
 
 
@@ -285,8 +357,9 @@ def test_peaks_once_per_step_and_over_restart(tmp_path, monkeypatch):
     step 10 and read_restart with the compute defined again under the same ID gives the
     same peaks at step 20 as the straight run; the peak exceeds the current value."""
     monkeypatch.chdir(tmp_path)
-    straight = run_in_process(pulse_deck(20), ["iso", "liq"])
-    split = run_in_process(pulse_deck(10) + ["run 10"], ["iso", "liq"])
+    cids = ["iso", "liq", "con"]
+    straight = run_in_process(pulse_deck(20), cids)
+    split = run_in_process(pulse_deck(10) + ["run 10"], cids)
     for cid in straight:
         assert np.array_equal(straight[cid], split[cid]), cid
         assert straight[cid][11] > straight[cid][4]    # peak length above the current
@@ -294,9 +367,9 @@ def test_peaks_once_per_step_and_over_restart(tmp_path, monkeypatch):
     second = (["read_restart half.restart", f"neighbor {0.1 * DX} bin", field(size=PULSE)] +
               [ln for ln in deck(size=PULSE) if ln.startswith(("fix ", "pair_", "compute ",
                                                                "timestep"))] +
-              [ISO, LIQ, "run 10"])
+              [ISO, LIQ, CON, "run 10"])
     second = [ln.replace(f"temperature 300 {STEEL}", STEEL) for ln in second]
-    restarted = run_in_process(second, ["iso", "liq"])
+    restarted = run_in_process(second, cids)
     for cid in straight:
         assert np.array_equal(straight[cid], restarted[cid]), cid
     # another criterion under the same ID: the stored peaks do not apply (warning), the

@@ -15,6 +15,7 @@
 #include "fix_slm.h"
 #include "force.h"
 #include "group.h"
+#include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
@@ -26,12 +27,14 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <numeric>
 
 using namespace LAMMPS_NS;
 
 namespace {
 constexpr double BIG = std::numeric_limits<double>::max();
-constexpr int SETTINGS_VERSION = 1;
+constexpr int SETTINGS_VERSION = 2;    // 2: pool and link
 const char *CTX = "Compute slm/meltpool";
 
 // per-rank maxima reduced in one MPI_MAX (minima enter negated; the count is summed)
@@ -62,7 +65,8 @@ long long quanta(double v, double scale)
 
 ComputeSLMMeltpool::ComputeSLMMeltpool(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), hub(nullptr), list(nullptr), peaks(nullptr), criterion(LIQUID),
-    top_auto(1), ztop(0.0), axis_flag(0), axis{0.0, 0.0}
+    top_auto(1), ztop(0.0), axis_flag(0), axis{0.0, 0.0}, pool(ALL), link(-1.0), nmax(0),
+    label(nullptr)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -87,10 +91,21 @@ ComputeSLMMeltpool::ComputeSLMMeltpool(LAMMPS *lmp, int narg, char **arg) :
       axis[1] = SLM::number(lmp, CTX, "axis Y", iarg + 2 < narg ? arg[iarg + 2] : nullptr);
       axis_flag = 1;
       iarg += 3;
+    } else if (kw == "pool") {
+      pool = SLM::choice(lmp, CTX, kw, v, {"all", "connected"});
+      iarg += 2;
+    } else if (kw == "link") {
+      link = SLM::number(lmp, CTX, kw, v);
+      if (link <= 0.0) error->all(FLERR, "{}: keyword link must be positive, got {}", CTX, v);
+      iarg += 2;
     } else {
       error->all(FLERR, "{}: unknown keyword '{}'", CTX, kw);
     }
   }
+
+  if (link > 0.0 && pool != CONNECTED)
+    error->all(FLERR, "{}: keyword link applies to pool connected only (pool is all)", CTX);
+  comm_forward = 1;
 
   vector_flag = 1;
   size_vector = NVEC;
@@ -115,8 +130,8 @@ ComputeSLMMeltpool::ComputeSLMMeltpool(LAMMPS *lmp, int narg, char **arg) :
         utils::logmesg(lmp, "{} {}: peak values restored from the restart file\n", CTX, id);
     } else if (comm->me == 0) {
       error->warning(FLERR, "{} {}: the restart file's peaks were measured with other settings "
-                     "(criterion, top, axis or dimension); the peaks start from the current state",
-                     CTX, id);
+                     "(criterion, pool, link, top, axis or dimension); the peaks start from "
+                     "the current state", CTX, id);
     }
     peaks->stored.clear();
   }
@@ -127,6 +142,7 @@ ComputeSLMMeltpool::ComputeSLMMeltpool(LAMMPS *lmp, int narg, char **arg) :
 ComputeSLMMeltpool::~ComputeSLMMeltpool()
 {
   if (modify && !id_peaks.empty() && modify->get_fix_by_id(id_peaks)) modify->delete_fix(id_peaks);
+  memory->destroy(label);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -135,7 +151,7 @@ std::vector<double> ComputeSLMMeltpool::settings() const
 {
   return {static_cast<double>(SETTINGS_VERSION), static_cast<double>(criterion),
           static_cast<double>(top_auto), ztop, static_cast<double>(axis_flag), axis[0], axis[1],
-          static_cast<double>(domain->dimension)};
+          static_cast<double>(domain->dimension), static_cast<double>(pool), link};
 }
 
 /* ---------------------------------------------------------------------- */
@@ -162,18 +178,25 @@ void ComputeSLMMeltpool::init()
     error->all(FLERR, "{} {}: no material of fix slm {} melts (law mushy or smooth), so there is "
                "no melt pool to measure", CTX, id, hub->id);
 
-  if (criterion == ISOTHERM) {
+  // the default link is the smoothing length: 1.5 dx with the paper's h, which
+  // joins lattice neighbours along the edges and face diagonals but not across
+  // a gap of one spacing
+  if (pool == CONNECTED && link <= 0.0) link = hub->h;
+  if (criterion == ISOTHERM || pool == CONNECTED) {
     // the neighbours of the occasional list come from the pair cutoff (+ skin)
-    const double cut = 2.0 * hub->h;
+    const double cut = std::max(criterion == ISOTHERM ? 2.0 * hub->h : 0.0,
+                                pool == CONNECTED ? link : 0.0);
+    const std::string need = criterion == ISOTHERM && 2.0 * hub->h >= link
+        ? fmt::format("criterion isotherm needs the pair cutoff to be at least 2h = {}", cut)
+        : fmt::format("pool connected needs the pair cutoff to be at least link = {}", cut);
     if (!force->pair)
-      error->all(FLERR, "{} {}: criterion isotherm needs a pair style with cutoff >= 2h = {} "
-                 "(e.g. pair_style slm/conduction) for its neighbour list", CTX, id, cut);
+      error->all(FLERR, "{} {}: {} (e.g. pair_style slm/conduction) for its neighbour list; "
+                 "there is no pair style", CTX, id, need);
     for (int i = 1; i <= atom->ntypes; i++)
       for (int j = 1; j <= atom->ntypes; j++)
         if (force->pair->cutsq[i][j] < cut * cut * (1.0 - 1e-12))
-          error->all(FLERR, "{} {}: criterion isotherm needs the pair cutoff of types {} {} "
-                     "({}) to be at least 2h = {}", CTX, id, i, j,
-                     std::sqrt(force->pair->cutsq[i][j]), cut);
+          error->all(FLERR, "{} {}: {}; it is {} for types {} {}", CTX, id, need,
+                     std::sqrt(force->pair->cutsq[i][j]), i, j);
     neighbor->add_request(this, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
   }
 }
@@ -213,10 +236,8 @@ void ComputeSLMMeltpool::compute_vector()
   const double *mass = atom->mass;
   const int nlocal = atom->nlocal;
 
-  if (criterion == ISOTHERM) {
-    hub->ensure_ghosts();    // T of the ghosts, for the neighbours
-    neighbor->build_one(list);
-  }
+  if (criterion == ISOTHERM) hub->ensure_ghosts();    // T of the ghosts, for the neighbours
+  if (list) neighbor->build_one(list);
   double **st = hub->state;
 
   auto melts = [&](int i) {
@@ -257,6 +278,11 @@ void ComputeSLMMeltpool::compute_vector()
     for (int d = 0; d < 3; d++) pos[d] = x[itmax][d];
   MPI_Allreduce(pos, gpos, 3, MPI_DOUBLE, MPI_SUM, world);
 
+  // the pool: the particles inside, or their largest cluster
+  std::vector<char> in(nlocal);
+  for (int i = 0; i < nlocal; i++) in[i] = melts(i) && inside(i);
+  if (pool == CONNECTED) largest_cluster(in);
+
   // pass 2: the boundary of the pool.  Along periodic directions each point is
   // taken as the image nearest to the hottest particle, so that a pool cut by a
   // periodic face is measured whole
@@ -287,7 +313,7 @@ void ComputeSLMMeltpool::compute_vector()
   // kernel weight; common with h = 1.5 dx) are left out whatever the round-off of h
   const double cutsq = 4.0 * hub->h * hub->h * (1.0 - 1e-10);
   for (int i = 0; i < nlocal; i++) {
-    if (!melts(i) || !inside(i)) continue;
+    if (!in[i]) continue;
     lmax[M_COUNT] += 1.0;
     lmax[M_VMAX] = std::max(lmax[M_VMAX], mass[type[i]] / rho[i]);
     lmax[M_MMAX] = std::max(lmax[M_MMAX], mass[type[i]]);
@@ -324,7 +350,7 @@ void ComputeSLMMeltpool::compute_vector()
     const double sm = quantum_scale(ncount, gmax[M_MMAX]);
     long long q[2] = {0, 0}, gq[2];
     for (int i = 0; i < nlocal; i++) {
-      if (!melts(i) || !inside(i)) continue;
+      if (!in[i]) continue;
       q[0] += quanta(mass[type[i]] / rho[i], sv);
       q[1] += quanta(mass[type[i]], sm);
     }
@@ -352,6 +378,112 @@ void ComputeSLMMeltpool::compute_vector()
   const double now[FixSLMMeltpoolPeaks::NPEAK] = {vec[TMAX],   vec[LENGTH], vec[WIDTH],
                                                   vec[DEPTH],  vec[RADIUS], vec[VOLUME]};
   peaks->update(update->ntimestep, now, &vec[PTMAX]);
+}
+
+/* ----------------------------------------------------------------------
+   pool connected: keep in[] only for the largest cluster of the particles
+   inside, two of them linked when no farther apart than link.  Each cluster
+   is labelled with its smallest atom ID, a label that does not depend on
+   the ranks: every sweep unites the owned particles with their neighbours
+   (ghosts carry their owners' labels) and gives each cluster the smallest
+   label among its members; it repeats until no label changes on any rank,
+   one sweep per rank boundary a cluster crosses.  Largest = most particles,
+   ties to the smaller label.
+------------------------------------------------------------------------- */
+
+void ComputeSLMMeltpool::largest_cluster(std::vector<char> &in)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  if (atom->nmax > nmax) {
+    memory->destroy(label);
+    nmax = atom->nmax;
+    memory->create(label, nmax, "slm/meltpool:label");
+  }
+  const tagint *tag = atom->tag;
+  for (int i = 0; i < nlocal; i++) label[i] = in[i] ? static_cast<double>(tag[i]) : 0.0;
+
+  double **x = atom->x;
+  const double link2 = link * link;
+  std::vector<int> parent(nall);
+  std::vector<double> low(nall);
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  int changed = 1;
+  while (changed) {
+    comm->forward_comm(this);
+    std::iota(parent.begin(), parent.end(), 0);
+    for (int i = 0; i < nlocal; i++) {
+      if (label[i] == 0.0) continue;
+      const int *jlist = list->firstneigh[i];
+      const int jnum = list->numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (label[j] == 0.0) continue;
+        const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > link2) continue;
+        const int a = root(i), b = root(j);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    }
+    std::fill(low.begin(), low.end(), BIG);
+    for (int k = 0; k < nall; k++)
+      if (label[k] != 0.0) low[root(k)] = std::min(low[root(k)], label[k]);
+    int mine = 0;
+    for (int i = 0; i < nlocal; i++) {
+      if (label[i] == 0.0) continue;
+      const double l = low[root(i)];
+      if (l < label[i]) {
+        label[i] = l;
+        mine = 1;
+      }
+    }
+    MPI_Allreduce(&mine, &changed, 1, MPI_INT, MPI_MAX, world);
+  }
+
+  // the particle count of every cluster, summed over the ranks
+  std::map<double, double> count;
+  for (int i = 0; i < nlocal; i++)
+    if (label[i] != 0.0) count[label[i]] += 1.0;
+  std::vector<double> mine;
+  for (const auto &c : count) {
+    mine.push_back(c.first);
+    mine.push_back(c.second);
+  }
+  int n = static_cast<int>(mine.size());
+  std::vector<int> sizes(comm->nprocs), offsets(comm->nprocs, 0);
+  MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, world);
+  for (int p = 1; p < comm->nprocs; p++) offsets[p] = offsets[p - 1] + sizes[p - 1];
+  std::vector<double> all(offsets.back() + sizes.back());
+  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), sizes.data(), offsets.data(),
+                 MPI_DOUBLE, world);
+  count.clear();
+  for (size_t k = 0; k < all.size(); k += 2) count[all[k]] += all[k + 1];
+  double best = 0.0, most = 0.0;
+  for (const auto &c : count)    // ascending labels: the first of equal counts stays
+    if (c.second > most) {
+      best = c.first;
+      most = c.second;
+    }
+  for (int i = 0; i < nlocal; i++) in[i] = in[i] && label[i] == best;
+}
+
+int ComputeSLMMeltpool::pack_forward_comm(int n, int *list_, double *buf, int, int *)
+{
+  for (int k = 0; k < n; k++) buf[k] = label[list_[k]];
+  return n;
+}
+
+void ComputeSLMMeltpool::unpack_forward_comm(int n, int first, double *buf)
+{
+  for (int k = 0; k < n; k++) label[first + k] = buf[k];
+}
+
+double ComputeSLMMeltpool::memory_usage()
+{
+  return static_cast<double>(nmax) * sizeof(double);
 }
 
 /* ====================================================================== */

@@ -1,7 +1,9 @@
 /* -*- c++ -*- ----------------------------------------------------------
    USER-SLM: compute slm/meltpool, in-situ melt-pool metrics of the current
    state (maximum temperature and where it is; length, width, depth, radius,
-   volume and mass of the pool) and their peaks over the run so far.
+   volume and mass of the pool) and their peaks over the run so far; the
+   pool is every particle inside it, or (pool connected) only their largest
+   connected cluster, which leaves out droplets thrown from the pool.
    The peaks live in an internal fix (style SLM/MELTPOOL/PEAKS) so that they
    survive write_restart / read_restart.
 ------------------------------------------------------------------------- */
@@ -26,12 +28,16 @@ class ComputeSLMMeltpool : public Compute {
   enum { TMAX = 0, XT, YT, ZT, LENGTH, WIDTH, DEPTH, RADIUS, VOLUME, MASS,
          PTMAX, PLENGTH, PWIDTH, PDEPTH, PRADIUS, PVOLUME, NVEC };
   enum { LIQUID = 0, ISOTHERM = 1 };
+  enum { ALL = 0, CONNECTED = 1 };
 
   ComputeSLMMeltpool(class LAMMPS *, int, char **);
   ~ComputeSLMMeltpool() override;
   void init() override;
   void init_list(int, class NeighList *) override;
   void compute_vector() override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  double memory_usage() override;
 
  private:
   class FixSLM *hub;
@@ -44,8 +50,13 @@ class ComputeSLMMeltpool : public Compute {
   int axis_flag;
   double axis[2];
   double vec[NVEC];
+  int pool;       // ALL: every particle inside; CONNECTED: their largest cluster
+  double link;    // CONNECTED: two particles inside are linked when this close (m)
+  int nmax;
+  double *label;    // CONNECTED: the smallest atom ID of the cluster, 0 outside
 
   std::vector<double> settings() const;
+  void largest_cluster(std::vector<char> &in);
 };
 
 /* ----------------------------------------------------------------------

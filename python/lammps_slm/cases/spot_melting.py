@@ -26,7 +26,8 @@ EXP_RADIUS, EXP_DEPTH, PAPER_TMAX = 0.48e-3, 0.26e-3, 3128.0
 LXY, LZ = 1.2e-3, 0.4e-3    # the block of the deck (m)
 HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
                 "laser_energy", "loss_energy", "kinetic", "residual", "radius", "depth",
-                "peak_radius", "peak_depth", "volume", "radius_TL", "depth_TL", "vmax"]
+                "peak_radius", "peak_depth", "volume", "radius_TL", "depth_TL", "vmax",
+                "radius_pool", "depth_pool"]
 
 
 def table(m):
@@ -37,8 +38,10 @@ def table(m):
     rows += [row(name, r, d) for name, (r, d) in REFERENCE.items()]
     rows.append(row("USER-SLM, dx = %g um" % (m["dx"] * 1e6), m["radius_mm"], m["depth_mm"]))
     if "pool_radius_mm" in m:
-        rows.append(row("  the pool without droplets (%d outside)" % m["liquid_outside_pool"],
-                        m["pool_radius_mm"], m["pool_depth_mm"]))
+        outside = (" (%d liquid outside at the end)" % m["liquid_outside_pool"]
+                   if "liquid_outside_pool" in m else "")
+        rows.append(row("  the pool without droplets" + outside, m["pool_radius_mm"],
+                        m["pool_depth_mm"]))
     return "\n".join(rows)
 
 
@@ -67,6 +70,9 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
          "pool_volume_mm3": float(hist["volume"][end] * 1e9),
          "radius_TL_mm": float(hist["radius_TL"][end] * 1e3),
          "depth_TL_mm": float(hist["depth_TL"][end] * 1e3),
+         # compute slm/meltpool pool connected: the liquid without the droplets
+         "pool_radius_mm": float(hist["radius_pool"][end] * 1e3),
+         "pool_depth_mm": float(hist["depth_pool"][end] * 1e3),
          "max_speed_m_s": float(hist["vmax"].max()),
          "Tmax_end_K": float(hist["Tmax"][end]), "Tmax_peak_K": float(hist["Tmax"].max()),
          "laser_energy_J": float(hist["laser_energy"][end]),
@@ -87,15 +93,14 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
             crit[k] = {"value": abs(m[k]), "max": 0.05, "passed": abs(m[k]) <= 0.05}
     end_dump = outdir / "spot.dump.end"
     if end_dump.is_file():
-        # the pool without the droplets that land outside it (links < 1.5 dx)
+        # the liquid particles outside the pool at the end: droplets (links <= h)
         from ..meltpool import connected_pool
         from ..run import read_dump
         f = read_dump(end_dump)[-1][1]
         cp = connected_pool(np.c_[f["x"], f["y"], f["z"]], f["f_hub[4]"] > 0.5,
-                            link=1.5 * cfg["dx"], axis=(0.5 * LXY, 0.5 * LXY), top=LZ,
-                            spacing=cfg["dx"])
-        m.update({"pool_radius_mm": cp["radius"] * 1e3, "pool_depth_mm": cp["depth"] * 1e3,
-                  "liquid_outside_pool": cp["outside"]})
+                            link=float(cfg.get("hfac", 1.5)) * cfg["dx"],
+                            axis=(0.5 * LXY, 0.5 * LXY), top=LZ, spacing=cfg["dx"])
+        m["liquid_outside_pool"] = cp["outside"]
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
     if plot:
         from ..meltpool import cross_section_png
