@@ -38,6 +38,24 @@ def test_track_metrics_of_a_constructed_track():
     # all powder in the beam's swath (|y - yc| <= r_L = 6 dx) is inside the band
     assert m["powder_melted_fraction_in_beam_swath"] == pytest.approx(1.0)
     assert m["powder_melted_fraction"] == pytest.approx(12 / 32)
+    # the band widths: 12 columns of the top layer melted, in every slice
+    for k in ("track_band_width", "substrate_band_width"):
+        assert m[k + "_mean_um"] == pytest.approx(W * 1e6, rel=1e-12)
+        assert m[k + "_std_um"] == pytest.approx(0.0, abs=1e-9)
+    assert m["band_saturated"] == 0
+    # a melted particle at each side of the box (spatter that landed) stretches the
+    # extent to the box's width; the band ignores it
+    sides = (np.abs(f["y"] - dx / 2) < 1e-12) | (np.abs(f["y"] - (ny - 0.5) * dx) < 1e-12)
+    stray = band | (sides & (np.abs(f["x"] - 50.5 * dx) < 1e-12) & (f["z"] > 0))
+    ms, _ = powder_track.track_metrics(f, ids, np.where(stray, 1.0, 0.2), dx, x_beam, yc,
+                                       x0=0.0, r_laser=30e-6)
+    assert ms["track_width_mean_um"] > m["track_width_mean_um"]
+    assert ms["track_band_width_mean_um"] == pytest.approx(W * 1e6, rel=1e-12)
+    # everything melted: the band is the box's width, and saturated in every slice
+    mf, _ = powder_track.track_metrics(f, ids, np.ones(len(ids)), dx, x_beam, yc, x0=0.0,
+                                       r_laser=30e-6)
+    assert mf["track_band_width_mean_um"] == pytest.approx(ny * dx * 1e6, rel=1e-12)
+    assert mf["band_saturated"] == 2 * mf["slices"]
     # a 30 um stretch not melted: three 10 um slices without melted substrate
     cut = (f["x"] > 200e-6) & (f["x"] < 230e-6)
     m2, _ = powder_track.track_metrics(f, ids, np.where(band & ~cut, 1.0, 0.0), dx, x_beam, yc,

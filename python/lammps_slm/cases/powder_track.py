@@ -55,12 +55,47 @@ def peak_liquid_fraction(path):
     return ids, peak, n0
 
 
-def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_width=BIN):
+def band_width(y, z, melted, yc, dx, box_y, top=3):
+    """Width of the run of y columns (width about dx, periodic over box_y) around the
+    track axis yc whose surface melted (at least 2 of the column's ``top`` = 3 highest
+    particles), and whether every column did (the run is then box_y: the melt has
+    reached the box's sides). Unlike the extent of the melted particles it ignores a few
+    melted particles outside the band (spatter that landed, a melted grain at the
+    side), and it follows the surface wherever the melt has moved it."""
+    nb = max(1, int(round(box_y / dx)))
+    col = np.floor(np.mod(y, box_y) / box_y * nb).astype(int) % nb
+    order = np.lexsort((-z, col))    # by column, highest first
+    col, hot = col[order], melted[order]
+    first = np.searchsorted(col, np.arange(nb))
+    rank = np.arange(len(col)) - first[col]    # 0 for the highest of its column
+    surface = rank < top
+    total = np.bincount(col[surface], minlength=nb)
+    on = (total > 0) & (2 * np.bincount(col[surface & hot], minlength=nb) > total)
+    c = int(np.floor(yc / box_y * nb)) % nb
+    if not on[c]:
+        return 0.0, False
+    if on.all():
+        return box_y, True
+    n, k = 1, c + 1
+    while on[k % nb]:
+        n, k = n + 1, k + 1
+    k = c - 1
+    while on[k % nb]:
+        n, k = n + 1, k - 1
+    return n * box_y / nb, False
+
+
+def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_width=BIN,
+                  box_y=GEOMETRY["box"][1]):
     """Melt-track metrics from the end state (a dump frame) and the peak f_L.
 
     Slices of width bin_width along x between x0 + 2 r_L and x_beam - 2 r_L (the
     start and the pool under the beam left out). A particle has melted when its
-    peak liquid fraction exceeded 1/2 (the model's phase switch)."""
+    peak liquid fraction exceeded 1/2 (the model's phase switch). Per slice: the
+    widths (y extent of the melted particles + dx, of all and of the substrate's), the
+    band widths (band_width of the surface of all particles and of the substrate's;
+    band_saturated counts the bands that reached the box's sides) and the
+    depth below the substrate's top."""
     order = np.argsort(end["id"])
     fid = end["id"][order].astype(np.int64)
     if fid.shape != ids.shape or np.any(fid != ids):
@@ -73,16 +108,23 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     lo, hi = x0 + 2 * r_laser, x_beam - 2 * r_laser
     edges = np.arange(lo, hi + 0.5 * bin_width, bin_width)
     widths, sub_widths, depths, gaps = [], [], [], 0
+    bands, sub_bands, saturated = [], [], 0
     for a, b in zip(edges[:-1], edges[1:]):
-        s = melted & (x >= a) & (x < b)
+        inside = (x >= a) & (x < b)
+        s = melted & inside
         ss = s & substrate
+        for out, sel in ((bands, inside), (sub_bands, inside & substrate)):
+            w, full = band_width(y[sel], z[sel], melted[sel], yc, dx, box_y)
+            out.append(w)
+            saturated += int(full)
         if not ss.any():
             gaps += 1          # nothing of the substrate melted here: the track is broken
         widths.append(np.ptp(y[s]) + dx if s.any() else 0.0)
         sub_widths.append(np.ptp(y[ss]) + dx if ss.any() else 0.0)
         # depth of the melted substrate below its top face z = 0
         depths.append(max(0.0, -(z[ss].min() - 0.5 * dx)) if ss.any() else 0.0)
-    widths, sub_widths, depths = map(np.asarray, (widths, sub_widths, depths))
+    widths, sub_widths, depths, bands, sub_bands = map(
+        np.asarray, (widths, sub_widths, depths, bands, sub_bands))
     swath = powder & (np.abs(y - yc) <= r_laser) & (x >= lo) & (x < hi)
     return {
         "slices": len(widths), "slice_width_m": bin_width,
@@ -90,6 +132,11 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
         "track_width_std_um": float(widths.std() * 1e6),
         "substrate_melt_width_mean_um": float(sub_widths.mean() * 1e6),
         "substrate_melt_width_std_um": float(sub_widths.std() * 1e6),
+        "track_band_width_mean_um": float(bands.mean() * 1e6),
+        "track_band_width_std_um": float(bands.std() * 1e6),
+        "substrate_band_width_mean_um": float(sub_bands.mean() * 1e6),
+        "substrate_band_width_std_um": float(sub_bands.std() * 1e6),
+        "band_saturated": int(saturated),
         "melt_depth_mean_um": float(depths.mean() * 1e6),
         "melt_depth_max_um": float(depths.max() * 1e6),
         "track_gaps": int(gaps),
@@ -100,25 +147,31 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
 
 def field_png(path, png, yc, dx, title):
     """Temperature field: top view (the highest particle of each column on top) and
-    the section through the track axis."""
+    the section through the track axis, framed on the bed (the substrate's footprint,
+    from below the plate to three layer thicknesses above the substrate): spatter
+    thrown millimetres away would otherwise shrink the bed to a few pixels; the title
+    counts the particles outside the frame."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     f = read_dump(path)[-1][1]
     x, y, z, T = f["x"] * 1e3, f["y"] * 1e3, f["z"] * 1e3, f["f_hub[2]"]
+    (lx, ly), pad = (v * 1e3 for v in GEOMETRY["box"]), 2 * dx * 1e3
+    xlim, ylim = (-pad, lx + pad), (-pad, ly + pad)
+    # the substrate's top is z = 0; the build plate is three layers of particles below it
+    zlim = (-(GEOMETRY["substrate"] + 4 * dx) * 1e3, 3 * GEOMETRY["layer"] * 1e3)
+    out = int(np.sum((x < xlim[0]) | (x > xlim[1]) | (y < ylim[0]) | (y > ylim[1])
+                     | (z < zlim[0]) | (z > zlim[1])))
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6.5), constrained_layout=True)
     o = np.argsort(z)
     kw = dict(cmap="inferno", vmin=298, vmax=max(2000.0, float(np.percentile(T, 99.9))))
     s = 2.0 * (dx / 5e-6) ** 2
     sc = a1.scatter(x[o], y[o], c=T[o], s=s, **kw)
-    a1.set_aspect("equal")
-    a1.set_ylabel("y (mm)")
-    a1.set_title(title + ": top view")
+    a1.set(xlim=xlim, ylim=ylim, aspect="equal", ylabel="y (mm)")
+    a1.set_title(title + f": top view ({out} spatter particles outside the frame)")
     sec = np.abs(f["y"] - yc) <= 0.5 * dx + 1e-12
     a2.scatter(x[sec], z[sec], c=T[sec], s=4 * s, **kw)
-    a2.set_aspect("equal")
-    a2.set_xlabel("x (mm)")
-    a2.set_ylabel("z (mm)")
+    a2.set(xlim=xlim, ylim=zlim, aspect="equal", xlabel="x (mm)", ylabel="z (mm)")
     a2.set_title("section through the track axis")
     fig.colorbar(sc, ax=(a1, a2), label="T (K)", shrink=0.8)
     fig.savefig(png, dpi=110)
