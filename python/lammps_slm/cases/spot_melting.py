@@ -38,9 +38,9 @@ def table(m):
     rows += [row(name, r, d) for name, (r, d) in REFERENCE.items()]
     rows.append(row("USER-SLM, dx = %g um" % (m["dx"] * 1e6), m["radius_mm"], m["depth_mm"]))
     if "pool_radius_mm" in m:
-        outside = (" (%d liquid outside at the end)" % m["liquid_outside_pool"]
+        outside = (" (%d outside)" % m["liquid_outside_pool"]
                    if "liquid_outside_pool" in m else "")
-        rows.append(row("  the pool without droplets" + outside, m["pool_radius_mm"],
+        rows.append(row("  pool without droplets" + outside, m["pool_radius_mm"],
                         m["pool_depth_mm"]))
     return "\n".join(rows)
 
