@@ -83,13 +83,17 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
         m.pop("particles")
     m["radius_deviation"] = m["radius_mm"] / 0.48 - 1
     m["depth_deviation"] = m["depth_mm"] / 0.26 - 1
+    m["pool_radius_deviation"] = m["pool_radius_mm"] / 0.48 - 1
+    m["pool_depth_deviation"] = m["pool_depth_mm"] / 0.26 - 1
     m["Tmax_deviation_vs_paper"] = m["Tmax_peak_K"] / PAPER_TMAX - 1
     crit = {"energy_residual_rel": {"value": m["energy_residual_rel"], "max": 5e-3,
                                     "passed": m["energy_residual_rel"] <= 5e-3},
             "melt_pool_exists": {"value": m["depth_mm"], "min": 1e-9,
                                  "passed": m["depth_mm"] > 0.0}}
     if resolution == "paper":
-        for k in ("radius_deviation", "depth_deviation"):
+        # the experiment's pool is the fusion line of a section: droplets thrown out of
+        # the pool are not part of it, so the goal applies to the connected pool
+        for k in ("pool_radius_deviation", "pool_depth_deviation"):
             crit[k] = {"value": abs(m[k]), "max": 0.05, "passed": abs(m[k]) <= 0.05}
     end_dump = outdir / "spot.dump.end"
     if end_dump.is_file():
