@@ -103,9 +103,12 @@ def test_powder_track_coarse(tmp_path, resolution):
     (["verify", "stefan", "--var", "dx=0.1"], "--var is not supported by this case"),
     (["verify", "spot_melting", "--var", "deposit"], "--var 'deposit': expected NAME=VALUE"),
     (["verify", "powder_track", "--var", "=5"], "--var '=5': expected NAME=VALUE"),
+    (["verify", "powder_track", "--resolution", "fine"],
+     "unknown resolution 'fine' (this case has ci, ci_range, medium, medium_range, paper"),
 ])
 def test_verify_var_bad_input(argv, message, capsys):
-    """slm verify --var refuses what it cannot pass to a deck, before running anything."""
+    """slm verify refuses a --var it cannot pass to a deck, or a resolution the case does
+    not have, before running anything; the error lists the case's resolutions."""
     from lammps_slm import cli
     assert cli.main(argv) == 2
     assert message in capsys.readouterr().err

@@ -39,7 +39,8 @@ def cmd_verify(a):
         return 2
     mod = CASES[a.case]
     if a.resolution not in mod.RESOLUTIONS:
-        print(f"slm verify {a.case}: unknown resolution '{a.resolution}'", file=sys.stderr)
+        print(f"slm verify {a.case}: unknown resolution '{a.resolution}' (this case has "
+              f"{', '.join(mod.RESOLUTIONS)})", file=sys.stderr)
         return 2
     deck_vars = {}
     for item in a.var:
@@ -221,7 +222,8 @@ def main(argv=None):
     v = sub.add_parser("verify", help="run a verification case and report its metrics")
     v.add_argument("case", nargs="?")
     v.add_argument("--list", action="store_true", help="list the cases")
-    v.add_argument("--resolution", default="ci", help="ci (default) or paper")
+    v.add_argument("--resolution", default="ci",
+                   help="ci (default), paper, or another of the case's (slm verify --list)")
     v.add_argument("--np", type=int, default=2, help="MPI ranks (default 2)")
     v.add_argument("--json", help="write metrics, references and verdict to this file")
     v.add_argument("--out", help="output folder")
