@@ -43,14 +43,22 @@ def test_track_metrics_of_a_constructed_track():
         assert m[k + "_mean_um"] == pytest.approx(W * 1e6, rel=1e-12)
         assert m[k + "_std_um"] == pytest.approx(0.0, abs=1e-9)
     assert m["band_saturated"] == 0
-    # a melted particle at each side of the box (spatter that landed) stretches the
-    # extent to the box's width; the band ignores it
+    # a melted particle on top at each side of the box (spatter that landed) stretches
+    # the extent to the box's width; one particle cannot turn a column of the band
     sides = (np.abs(f["y"] - dx / 2) < 1e-12) | (np.abs(f["y"] - (ny - 0.5) * dx) < 1e-12)
-    stray = band | (sides & (np.abs(f["x"] - 50.5 * dx) < 1e-12) & (f["z"] > 0))
+    stray = band | (sides & (np.abs(f["x"] - 50.5 * dx) < 1e-12) & (f["z"] > dx))
     ms, _ = powder_track.track_metrics(f, ids, np.where(stray, 1.0, 0.2), dx, x_beam, yc,
                                        x0=0.0, r_laser=30e-6)
     assert ms["track_width_mean_um"] > m["track_width_mean_um"]
     assert ms["track_band_width_mean_um"] == pytest.approx(W * 1e6, rel=1e-12)
+    # the melt pushed away from the axis down to solid that never melted: those
+    # columns leave the band (4 of the 12, over the whole track)
+    hole = (np.abs(f["y"] - yc) < 2 * dx) & (f["z"] > -2 * dx)
+    keep = ~hole
+    fh = {k: v[keep] for k, v in f.items()}
+    mh, _ = powder_track.track_metrics(fh, ids[keep], np.where(band, 1.0, 0.2)[keep], dx,
+                                       x_beam, yc, x0=0.0, r_laser=30e-6)
+    assert mh["substrate_band_width_mean_um"] == pytest.approx((W - 4 * dx) * 1e6, rel=1e-12)
     # everything melted: the band is the box's width, and saturated in every slice
     mf, _ = powder_track.track_metrics(f, ids, np.ones(len(ids)), dx, x_beam, yc, x0=0.0,
                                        r_laser=30e-6)

@@ -55,13 +55,14 @@ def peak_liquid_fraction(path):
     return ids, peak, n0
 
 
-def band_width(y, z, melted, yc, dx, box_y, top=3):
-    """Width of the run of y columns (width about dx, periodic over box_y) around the
-    track axis yc whose surface melted (at least 2 of the column's ``top`` = 3 highest
-    particles), and whether every column did (the run is then box_y: the melt has
-    reached the box's sides). Unlike the extent of the melted particles it ignores a few
-    melted particles outside the band (spatter that landed, a melted grain at the
-    side), and it follows the surface wherever the melt has moved it."""
+def band_width(y, z, melted, dx, box_y, top=3):
+    """Total width of the y columns (width about dx, periodic over box_y) whose surface
+    melted (at least 2 of the column's ``top`` = 3 highest particles), and whether every
+    column did (the melt has then reached the box's sides). Unlike the extent of the
+    melted particles it ignores a few melted particles beside the track (spatter that
+    landed, a melted grain at the side: one particle cannot turn a column), and it
+    follows the surface wherever the melt has moved it: where the melt was pushed away
+    down to solid that never melted, that column does not count."""
     nb = max(1, int(round(box_y / dx)))
     col = np.floor(np.mod(y, box_y) / box_y * nb).astype(int) % nb
     order = np.lexsort((-z, col))    # by column, highest first
@@ -71,18 +72,7 @@ def band_width(y, z, melted, yc, dx, box_y, top=3):
     surface = rank < top
     total = np.bincount(col[surface], minlength=nb)
     on = (total > 0) & (2 * np.bincount(col[surface & hot], minlength=nb) > total)
-    c = int(np.floor(yc / box_y * nb)) % nb
-    if not on[c]:
-        return 0.0, False
-    if on.all():
-        return box_y, True
-    n, k = 1, c + 1
-    while on[k % nb]:
-        n, k = n + 1, k + 1
-    k = c - 1
-    while on[k % nb]:
-        n, k = n + 1, k - 1
-    return n * box_y / nb, False
+    return on.sum() * box_y / nb, bool(on.all())
 
 
 def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_width=BIN,
@@ -94,7 +84,7 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     peak liquid fraction exceeded 1/2 (the model's phase switch). Per slice: the
     widths (y extent of the melted particles + dx, of all and of the substrate's), the
     band widths (band_width of the surface of all particles and of the substrate's;
-    band_saturated counts the bands that reached the box's sides) and the
+    band_saturated counts the bands in which every column melted) and the
     depth below the substrate's top."""
     order = np.argsort(end["id"])
     fid = end["id"][order].astype(np.int64)
@@ -114,7 +104,7 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
         s = melted & inside
         ss = s & substrate
         for out, sel in ((bands, inside), (sub_bands, inside & substrate)):
-            w, full = band_width(y[sel], z[sel], melted[sel], yc, dx, box_y)
+            w, full = band_width(y[sel], z[sel], melted[sel], dx, box_y)
             out.append(w)
             saturated += int(full)
         if not ss.any():
