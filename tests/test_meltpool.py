@@ -181,6 +181,23 @@ def test_connected_pool_leaves_out_droplets():
         {"radius": 0.0, "depth": 0.0, "particles": 0, "outside": 0}
 
 
+def same_thermo_on_ranks(tmp_path, make_deck):
+    """Run make_deck(newton) on 1 rank, and on 2 ranks with newton on and off; assert
+    that every thermo column is identical and return the 1-rank columns."""
+    rows = {}
+    for np_, newton in ((1, "on"), (2, "on"), (2, "off")):
+        d = tmp_path / f"np{np_}_{newton}"
+        d.mkdir()
+        write_deck(d / "in.mp", make_deck(newton))
+        run_deck(d / "in.mp", np=np_, cwd=d)
+        rows[(np_, newton)] = read_thermo(d / "log.lammps")
+    ref = rows[(1, "on")]
+    for key, got in rows.items():
+        for col in ref:
+            assert np.array_equal(ref[col], got[col]), (key, col)
+    return ref
+
+
 # two droplets of 14 liquid particles (radius 1.5 dx about a corner lattice point of
 # the bottom layer), one in each half along x, at least 2.2 dx from the liquid of the
 # ellipsoid (which reaches down to z = 3.24 dx); their atom IDs are smaller than any of
@@ -239,18 +256,9 @@ def test_connected_ranks_and_newton(tmp_path):
     half: 1 and 2 ranks, newton on and off, identical vectors."""
     thermo = ["thermo 1", "thermo_style custom step c_con[*]",
               "thermo_modify format float %.17g", "run 2"]
-    rows = {}
-    for np_, newton in ((1, "on"), (2, "on"), (2, "off")):
-        d = tmp_path / f"np{np_}_{newton}"
-        d.mkdir()
-        write_deck(d / "in.mp", droplet_deck(newton, [CON] + thermo))
-        run_deck(d / "in.mp", np=np_, cwd=d)
-        rows[(np_, newton)] = read_thermo(d / "log.lammps")
-    ref = rows[(1, "on")]
-    assert ref["c_con[7]"][-1] == pytest.approx(5 * DX, rel=1e-12) and ref["c_con[9]"][-1] > 200 * DX ** 3
-    for key, got in rows.items():
-        for col in ref:
-            assert np.array_equal(ref[col], got[col]), (key, col)
+    ref = same_thermo_on_ranks(tmp_path, lambda newton: droplet_deck(newton, [CON] + thermo))
+    assert ref["c_con[7]"][-1] == pytest.approx(5 * DX, rel=1e-12)
+    assert ref["c_con[9]"][-1] > 200 * DX ** 3
 
 
 def test_no_pool_gives_zero_extents():
@@ -386,19 +394,9 @@ def test_ranks_and_newton(tmp_path):
     criteria, printed with 17 digits) over a pulse of 12 steps."""
     thermo = ["thermo 4", "thermo_style custom step c_iso[*] c_liq[*] c_isoa[*]",
               "thermo_modify format float %.17g", "run 12"]
-    rows = {}
-    for np_, newton in ((1, "on"), (2, "on"), (2, "off")):
-        d = tmp_path / f"np{np_}_{newton}"
-        d.mkdir()
-        write_deck(d / "in.mp", deck(newton=newton, computes=[ISO, LIQ, ISO_AUTO] + thermo,
-                                     size=PULSE))
-        run_deck(d / "in.mp", np=np_, cwd=d)
-        rows[(np_, newton)] = read_thermo(d / "log.lammps")
-    ref = rows[(1, "on")]
+    ref = same_thermo_on_ranks(tmp_path, lambda newton: deck(
+        newton=newton, computes=[ISO, LIQ, ISO_AUTO] + thermo, size=PULSE))
     assert ref["c_iso[5]"][-1] > 0 and ref["c_liq[9]"][-1] > 0
-    for key, got in rows.items():
-        for col in ref:
-            assert np.array_equal(ref[col], got[col]), (key, col)
 
 
 @NEEDS_MDA
