@@ -355,9 +355,8 @@ PULSE = "1+0.5*sin(PI*step/12)"
 
 
 def pulse_deck(steps, computes=(ISO, LIQ, CON)):
-    return deck(computes=list(computes) + ["thermo 1", "thermo_style custom step c_iso[5] "
-                                           "c_iso[12] c_liq[5] c_liq[12] c_con[5] c_con[12]", f"run {steps}"],
-                size=PULSE)
+    thermo = "thermo_style custom step c_iso[5] c_iso[12] c_liq[5] c_liq[12] c_con[5] c_con[12]"
+    return deck(computes=list(computes) + ["thermo 1", thermo, f"run {steps}"], size=PULSE)
 
 
 def test_peaks_once_per_step_and_over_restart(tmp_path, monkeypatch):
