@@ -33,7 +33,9 @@ target_link_libraries(slmplugin PRIVATE slm_lammps)
 target_compile_definitions(slmplugin PRIVATE SLM_VERSION="${PROJECT_VERSION}")
 target_include_directories(slmplugin PRIVATE src/USER-SLM)
 set_target_properties(slmplugin PROPERTIES PREFIX "" SUFFIX ".so")
-target_compile_options(slmplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# -fno-math-errno: std::sqrt in the pair loops becomes one instruction (no
+# errno branch); no style reads errno
+target_compile_options(slmplugin PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
 
 # unit tests of the header-only physics (kernel, property laws, H <-> T)
 add_executable(slm_unit_tests tests/unit/test_physics.cpp)

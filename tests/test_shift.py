@@ -89,6 +89,29 @@ def test_shift_leaves_a_flat_free_surface(tmp_path):
     assert np.max(np.abs(fr["z"] - z0)) <= 1e-9 * DX
 
 
+def test_shift_shares_the_conduction_sums(tmp_path):
+    """With pair slm/conduction's surface images the shift takes its gradient and
+    tensile sums from the conduction pair's colour sums instead of its own kernel
+    pass. The two routes sum the same terms in another order: on the disordered slab
+    (free faces, so the surface projection acts) at one temperature, where conduction
+    exchanges nothing, `surface none` (own sums) and `surface image` (shared) give the
+    same positions after 200 steps to round-off (1e-10 dx), and the shift did move
+    the particles (more than 1e-3 dx)."""
+    def run(name, surface, cmds):
+        lines = [ln.replace("slm/flow slm/surface",
+                            f"slm/flow slm/conduction surface {surface} slm/surface")
+                 for ln in block("p p f", 8, seed=4871)]
+        return final(tmp_path, name, lines + ["pair_coeff * * slm/conduction"] + cmds)
+
+    own = run("own", "none", ["fix shift all slm/shift", "run 200"])
+    shared = run("shared", "image", ["fix shift all slm/shift", "run 200"])
+    still = run("still", "image", ["run 200"])
+    moved = max(np.max(np.abs(own[k] - still[k])) for k in ("x", "y", "z"))
+    assert moved > 1e-3 * DX, moved
+    for k in ("x", "y", "z"):
+        assert np.max(np.abs(own[k] - shared[k])) <= 1e-10 * DX, k
+
+
 @pytest.mark.mpi
 def test_shift_ranks_and_newton(tmp_path):
     """The liquid cube of test_surface (capillary, Marangoni and wall forces) with

@@ -344,6 +344,7 @@ void FixSLM::init()
   if (modify->get_fix_by_style("^slm$").size() > 1)
     error->all(FLERR, "Fix slm: only one fix slm may be defined");
   tinit.init(lmp, "Fix slm keyword temperature");
+  want_tensile = 0;    // fix slm/shift, initialised after the hub, asks again
   check_materials();
   apply_initial_state();
 }
@@ -510,6 +511,7 @@ void FixSLM::pre_force(int)
   memset(dHdt, 0, sizeof(double) * nall);
   colour = nullptr;
   colour_list = nullptr;
+  colour_tensile = -1;
 }
 
 /* ---------------------------------------------------------------------- */

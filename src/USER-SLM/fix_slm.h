@@ -97,9 +97,15 @@ class FixSLM : public Fix {
   // that completes them (pair slm/conduction with surface images) for the others
   // (pair slm/surface): rows of colour_stride doubles, C then grad C, owned rows
   // complete; valid for pairs of colour_list only.  Cleared before each evaluation.
+  enum { CR_C = 0, CR_GX, CR_GY, CR_GZ };    // the first columns of a colour row
   const double *colour = nullptr;
   int colour_stride = 0;
   class NeighList *colour_list = nullptr;
+  // set by fix slm/shift: the colour rows also carry its anti-clustering sum
+  // sum_j V_j W_ij^4 grad_i W_ij at colour_tensile (offset in the row), so that
+  // its own pass need not repeat the kernel sums; -1 when the rows lack it
+  int want_tensile = 0;
+  int colour_tensile = -1;
 
  private:
   std::vector<SLM::Material> mat;    // indexed by atom type, 1..ntypes

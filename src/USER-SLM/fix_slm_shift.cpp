@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -35,8 +36,8 @@ static constexpr const char *CTX = "Fix slm/shift";
 
 FixSLMShift::FixSLMShift(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), hub(nullptr), list(nullptr), coef(4.0), tensile(0.5), cap(0.1),
-    csurf(0.85), speed_max(0), dr(nullptr), registered(0), g(nullptr), iw0(nullptr),
-    colour(nullptr), nmax(0), last_max(0.0), last_count(0), last_capped(0)
+    csurf(0.85), speed_max(0), dr(nullptr), registered(0), g(nullptr), rowmem(nullptr),
+    row(nullptr), colour(nullptr), nmax(0), nrev(NG), last_max(0.0), last_count(0), last_capped(0)
 {
   int iarg = 3;
   while (iarg < narg) {
@@ -97,7 +98,7 @@ FixSLMShift::~FixSLMShift()
   }
   memory->destroy(dr);
   memory->destroy(g);
-  memory->destroy(iw0);
+  memory->destroy(rowmem);
   memory->destroy(colour);
 }
 
@@ -114,6 +115,9 @@ void FixSLMShift::init()
                "it provides the colour and the surface normal", CTX);
   // the pair's half list (a copy of it), built when the pair's is
   neighbor->add_request(this);
+  // pair slm/conduction then sums the tensile term with the colour (the hub
+  // clears the request in its own init, which comes first)
+  if (tensile > 0.0) hub->want_tensile = 1;
 }
 
 void FixSLMShift::init_list(int, NeighList *ptr)
@@ -165,22 +169,22 @@ void FixSLMShift::end_of_step()
   const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
   if (atom->nmax > nmax) {
+    memory->destroy(rowmem);
     memory->destroy(g);
-    memory->destroy(iw0);
     memory->destroy(colour);
     nmax = atom->nmax;
     memory->create(colour, nmax, "slm/shift:colour");
-    memory->create(g, nmax, NG, "slm/shift:g");
-    memory->create(iw0, nmax, "slm/shift:iw0");
+    memory->create(g, (bigint) nmax * NG, "slm/shift:g");
+    // 8 doubles of slack to start the rows on a cache line
+    memory->create(rowmem, (bigint) nmax * NR + 8, "slm/shift:row");
+    const auto addr = reinterpret_cast<uintptr_t>(rowmem);
+    row = rowmem + ((64 - addr % 64) % 64) / sizeof(double);
   }
-  for (int i = 0; i < nall; i++)
-    g[i][0] = g[i][1] = g[i][2] = 0.0;
 
   const int dim = domain->dimension;
   const SLM::CubicSpline kern = hub->kernel;
-  const double cut2 = kern.support() * kern.support();
-  double **x = atom->x;
-  double **tk = hub->tk;
+  const double *xx = atom->x[0];
+  const double *tk = hub->tk[0];
   double **state = hub->state;
   const int *mask = atom->mask;
   // dr is zero here: post_integrate consumed it, new and migrated atoms bring 0
@@ -190,56 +194,31 @@ void FixSLMShift::end_of_step()
   // the colour of pair slm/surface, owned -> ghost: the free-surface test
   for (int i = 0; i < nlocal; i++) colour[i] = state[i][FixSLM::COL_C];
   comm->forward_comm(this);
-  for (int i = 0; i < nall; i++) g[i][3] = colour[i];    // min over self and neighbours
-  // per atom, owned and ghost: 1/W(dp) for the movers (liquid atoms of the
+  // one cache line per atom, owned and ghost, with all a pair reads of j:
+  // position, volume, colour and 1/W(dp) for the movers (liquid atoms of the
   // group), 0 for the others, which only contribute to the sums
   for (int i = 0; i < nall; i++) {
-    const double vol = tk[i][FixSLM::TK_VOL];
+    double *r = row + (bigint) NR * i;
+    const double vol = tk[FixSLM::NTK * i + FixSLM::TK_VOL];
     const bool mover = vol > 0.0 && (mask[i] & groupbit) && state[i][FixSLM::COL_PHASE] > 0.5;
-    iw0[i] = mover ? 1.0 / kern.w(spacing(vol)) : 0.0;
+    for (int k = 0; k < 3; k++) r[R_X + k] = xx[3 * i + k];
+    r[R_V] = vol;
+    r[R_IW] = mover ? 1.0 / kern.w(spacing(vol)) : 0.0;
+    r[R_C] = colour[i];
+    double *gi = g + (bigint) NG * i;
+    gi[0] = gi[1] = gi[2] = 0.0;
+    gi[3] = colour[i];    // min over self and neighbours
   }
 
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double Vi = tk[i][FixSLM::TK_VOL];
-    if (Vi == 0.0) continue;    // no material
-    const double wi = iw0[i];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double wj = (j < nlocal || newton_pair) ? iw0[j] : 0.0;
-      if (wi == 0.0 && wj == 0.0) continue;    // neither moves (solid-solid)
-      const double Vj = tk[j][FixSLM::TK_VOL];
-      if (Vj == 0.0) continue;
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2 || rsq == 0.0) continue;
-      const double r = std::sqrt(rsq);
-      const double W = kern.w_inside(r);
-      const double a = kern.dwdr_inside(r) / r;    // grad_i W_ij = a r_ij
-      if (wi != 0.0) {
-        const double q = W * wi, q2 = q * q;
-        const double si = a * Vj * (1.0 + tensile * q2 * q2);
-        g[i][0] += si * dx;
-        g[i][1] += si * dy;
-        g[i][2] += si * dz;
-        g[i][3] = std::min(g[i][3], colour[j]);
-      }
-      if (wj != 0.0) {
-        const double q = W * wj, q2 = q * q;
-        const double sj = a * Vi * (1.0 + tensile * q2 * q2);
-        g[j][0] -= sj * dx;
-        g[j][1] -= sj * dy;
-        g[j][2] -= sj * dz;
-        g[j][3] = std::min(g[j][3], colour[i]);
-      }
-    }
-  }
+  // pair slm/conduction (surface images) has summed grad C, and with the
+  // tensile term sum_j V_j W_ij^4 grad_i W_ij, over the pairs of this force
+  // evaluation: g_i = grad C_i + R W(dp_i)^-4 T_i needs no kernel sums here
+  const bool shared = hub->colour && (tensile == 0.0 || hub->colour_tensile >= 0);
+  nrev = shared ? 1 : NG;
+  if (shared)
+    surface_min();
+  else
+    gradient_sums();
   if (newton_pair) comm->reverse_comm(this);
 
   const double dt = update->dt;
@@ -250,19 +229,29 @@ void FixSLMShift::end_of_step()
   double umax = 0.0;
   if (speed_max) {
     for (int i = 0; i < nlocal; i++)
-      if (iw0[i] != 0.0) umax = std::max(umax, speed_of(i));
+      if (row[(bigint) NR * i + R_IW] != 0.0) umax = std::max(umax, speed_of(i));
     MPI_Allreduce(MPI_IN_PLACE, &umax, 1, MPI_DOUBLE, MPI_MAX, world);
   }
   double local_max = 0.0;
   bigint count = 0, capped = 0;
+  const double *cr = hub->colour;
+  const int nc = hub->colour_stride, ct = hub->colour_tensile;
   for (int i = 0; i < nlocal; i++) {
-    if (iw0[i] == 0.0) continue;    // solids stay put
+    const double wi = row[(bigint) NR * i + R_IW];
+    if (wi == 0.0) continue;    // solids stay put
+    double *gi = g + (bigint) NG * i;
+    if (shared) {
+      const double *c = cr + (bigint) nc * i;
+      const double w2 = wi * wi, rw4 = tensile * w2 * w2;
+      for (int k = 0; k < 3; k++)
+        gi[k] = c[FixSLM::CR_GX + k] + (tensile == 0.0 ? 0.0 : rw4 * c[ct + k]);
+    }
     const double *s = state[i];
     const double fac = -coef * kern.h * (speed_max ? umax : speed_of(i)) * dt;
-    double d[3] = {fac * g[i][0], fac * g[i][1], fac * g[i][2]};
+    double d[3] = {fac * gi[0], fac * gi[1], fac * gi[2]};
     // the projection ramps in over a colour band of 0.1 around C_s, so that
     // round-off in C cannot flip it
-    const double wproj = std::min(1.0, std::max(0.0, (csurf + 0.05 - g[i][3]) * 10.0));
+    const double wproj = std::min(1.0, std::max(0.0, (csurf + 0.05 - gi[3]) * 10.0));
     if (wproj > 0.0) {
       const double *n = s + FixSLM::COL_NX;
       const double dn = wproj * (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]);
@@ -270,7 +259,7 @@ void FixSLMShift::end_of_step()
     }
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (len == 0.0) continue;
-    const double vol = tk[i][FixSLM::TK_VOL];
+    const double vol = row[(bigint) NR * i + R_V];
     const double lim = cap * spacing(vol);
     double scale = 1.0;
     if (len > lim) {
@@ -286,6 +275,111 @@ void FixSLMShift::end_of_step()
   MPI_Allreduce(loc, tot, 2, MPI_LMP_BIGINT, MPI_SUM, world);
   last_count = tot[0];
   last_capped = tot[1];
+}
+
+// the kernel sums g_i of the shift, over this fix's own list
+void FixSLMShift::gradient_sums()
+{
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const SLM::CubicSpline kern = hub->kernel;
+  const double cut2 = kern.support() * kern.support();
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  const double *const rw = row;
+  double *const gw = g;    // locals: the compiler need not reload them after stores
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double *ri = rw + (bigint) NR * i;
+    const double Vi = ri[R_V];
+    if (Vi == 0.0) continue;    // no material
+    const double wi = ri[R_IW], Ci = ri[R_C];
+    const double xi = ri[R_X], yi = ri[R_Y], zi = ri[R_Z];
+    double gxi = 0.0, gyi = 0.0, gzi = 0.0, cmin = gw[(bigint) NG * i + 3];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *rj = rw + (bigint) NR * j;
+      const double wj = (j < nlocal || newton_pair) ? rj[R_IW] : 0.0;
+      if (wi == 0.0 && wj == 0.0) continue;    // neither moves (solid-solid)
+      const double Vj = rj[R_V];
+      if (Vj == 0.0) continue;
+      const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || rsq == 0.0) continue;
+      const double r = std::sqrt(rsq);
+      const double W = kern.w_inside(r);
+      const double a = kern.dwdr_inside(r) / r;    // grad_i W_ij = a r_ij
+      if (wi != 0.0) {
+        const double q = W * wi, q2 = q * q;
+        const double si = a * Vj * (1.0 + tensile * q2 * q2);
+        gxi += si * dx;
+        gyi += si * dy;
+        gzi += si * dz;
+        cmin = std::min(cmin, rj[R_C]);
+      }
+      if (wj != 0.0) {
+        const double q = W * wj, q2 = q * q;
+        const double sj = a * Vi * (1.0 + tensile * q2 * q2);
+        double *gj = gw + (bigint) NG * j;
+        gj[0] -= sj * dx;
+        gj[1] -= sj * dy;
+        gj[2] -= sj * dz;
+        gj[3] = std::min(gj[3], Ci);
+      }
+    }
+    double *gi = gw + (bigint) NG * i;
+    gi[0] += gxi;
+    gi[1] += gyi;
+    gi[2] += gzi;
+    gi[3] = std::min(gi[3], cmin);
+  }
+}
+
+// with the sums shared: the smallest colour over each atom and its
+// neighbours, needed only below C_s + 0.05 (where the projection starts), so
+// only pairs with a colour below that are looked at
+void FixSLMShift::surface_min()
+{
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const double cut2 = hub->kernel.support() * hub->kernel.support();
+  const double cmax = csurf + 0.05;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  const double *const rw = row;
+  double *const gw = g;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double *ri = rw + (bigint) NR * i;
+    if (ri[R_V] == 0.0) continue;    // no material
+    const double Ci = ri[R_C];
+    const bool movi = ri[R_IW] != 0.0;
+    double cmin = gw[(bigint) NG * i + 3];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *rj = rw + (bigint) NR * j;
+      const double Cj = rj[R_C];
+      if (!(std::min(Ci, Cj) < cmax)) continue;    // changes no projection
+      if (rj[R_V] == 0.0) continue;
+      const double dx = ri[R_X] - rj[R_X], dy = ri[R_Y] - rj[R_Y], dz = ri[R_Z] - rj[R_Z];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cut2 || rsq == 0.0) continue;
+      if (movi) cmin = std::min(cmin, Cj);
+      if ((j < nlocal || newton_pair) && rj[R_IW] != 0.0) {
+        double *gj = gw + (bigint) NG * j + 3;
+        *gj = std::min(*gj, Ci);
+      }
+    }
+    gw[(bigint) NG * i + 3] = cmin;
+  }
 }
 
 // 1 largest shift of the last step (m), 2 liquid particles shifted, 3 of them capped
@@ -315,7 +409,7 @@ int FixSLMShift::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k = 0; k < NG; k++) buf[m++] = g[i][k];
+    for (int k = NG - nrev; k < NG; k++) buf[m++] = g[(bigint) NG * i + k];
   return m;
 }
 
@@ -323,17 +417,19 @@ void FixSLMShift::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   for (int i = 0; i < n; i++) {
-    double *gi = g[list[i]];
-    gi[0] += buf[m++];
-    gi[1] += buf[m++];
-    gi[2] += buf[m++];
+    double *gi = g + (bigint) NG * list[i];
+    if (nrev == NG) {
+      gi[0] += buf[m++];
+      gi[1] += buf[m++];
+      gi[2] += buf[m++];
+    }
     gi[3] = std::min(gi[3], buf[m++]);
   }
 }
 
 double FixSLMShift::memory_usage()
 {
-  return (NG + 2.0) * nmax * sizeof(double) + 3.0 * atom->nmax * sizeof(double);
+  return (NG + NR + 1.0) * nmax * sizeof(double) + 3.0 * atom->nmax * sizeof(double);
 }
 
 /* ----------------------------------------------------------------------

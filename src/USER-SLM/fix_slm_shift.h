@@ -51,10 +51,17 @@ class FixSLMShift : public Fix {
   // per-atom sums, owned + ghost: the gradient sum (3), the smallest colour
   // over the atom and its neighbours
   enum { NG = 4 };
-  double **g;
-  double *iw0;       // per atom 1/W(dp) for the particles that move, else 0
+  double *g;         // NG per atom
+  // per-atom rows, owned + ghost, 64-byte aligned: what a pair reads of j
+  // (R_IW: 1/W(dp) for the particles that move, else 0)
+  enum { R_X = 0, R_Y, R_Z, R_V, R_IW, R_C, NR = 8 };
+  double *rowmem;    // the allocation behind row
+  double *row;
   double *colour;    // per atom colour C, owned + ghost
   int nmax;
+  int nrev;          // values per atom in the reverse exchange: NG, or 1 (the min)
+  void gradient_sums();
+  void surface_min();
   double last_max;    // largest shift of the last step (m)
   bigint last_count;  // liquid particles shifted in the last step
   bigint last_capped; // of which limited by the cap

@@ -15,21 +15,23 @@
 #include "slm_args.h"
 #include "slm_surface.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 using namespace LAMMPS_NS;
 
 PairSLMConduction::PairSLMConduction(LAMMPS *lmp) :
-    PairSLM(lmp, "slm/conduction"), image(1), cs(nullptr), sg(nullptr), nmax(0)
+    PairSLM(lmp, "slm/conduction"), image(1), rowmem(nullptr), row(nullptr), sg(nullptr), ncs(0), nmax(0)
 {
   comm_forward = NSG;
-  comm_reverse = NCS;
+  comm_reverse = R_TZ - R_C + 1;
 }
 
 PairSLMConduction::~PairSLMConduction()
 {
-  memory->destroy(cs);
+  memory->destroy(rowmem);
   memory->destroy(sg);
 }
 
@@ -81,119 +83,197 @@ void PairSLMConduction::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   hub->ensure_ghosts();
-  if (!image) {
-    eval<0>();
-    return;
-  }
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   if (atom->nmax > nmax) {
     nmax = atom->nmax;
-    memory->destroy(cs);
+    memory->destroy(rowmem);
     memory->destroy(sg);
-    memory->create(cs, (bigint) nmax * NCS, "slm/conduction:cs");
+    // 8 doubles of slack to start the rows on a cache line
+    memory->create(rowmem, (bigint) nmax * NROW + 8, "slm/conduction:row");
     memory->create(sg, (bigint) nmax * NSG, "slm/conduction:sg");
+    const auto addr = reinterpret_cast<uintptr_t>(rowmem);
+    row = rowmem + ((64 - addr % 64) % 64) / sizeof(double);
   }
-  for (bigint k = 0; k < (bigint) nall * NCS; k++) cs[k] = 0.0;
-  eval<1>();
-  if (force->newton_pair) comm->reverse_comm(this);
-  // the same sums as pass 1 of pair slm/surface: it need not repeat them
-  hub->colour = cs;
-  hub->colour_stride = NCS;
-  hub->colour_list = list;
   const double *tk = hub->tk[0];
+  const double *xx = atom->x[0];
+  for (int i = 0; i < nall; i++) {
+    double *r = row + (bigint) NROW * i;
+    const double *t = tk + FixSLM::NTK * i;
+    r[R_X] = xx[3 * i];
+    r[R_Y] = xx[3 * i + 1];
+    r[R_Z] = xx[3 * i + 2];
+    r[R_T] = t[FixSLM::TK_T];
+    r[R_K] = t[FixSLM::TK_K];
+    r[R_V] = t[FixSLM::TK_VOL];
+    r[R_IRHO] = t[FixSLM::TK_IRHO];
+    for (int k = R_C; k < NROW; k++) r[k] = 0.0;
+  }
+  const int tens = image && hub->want_tensile;
+  if (!image)
+    eval<0, 0>();
+  else if (tens)
+    eval<1, 1>();
+  else
+    eval<1, 0>();
+  // the exchanges owned by ghosts go home with the hub's reverse exchange of dH/dt
+  double *dHdt = hub->dHdt;
+  const int nsum = force->newton_pair ? nall : nlocal;
+  for (int i = 0; i < nsum; i++) dHdt[i] += row[(bigint) NROW * i + R_DH];
+  if (!image) return;
+
+  ncs = tens ? R_TZ - R_C + 1 : R_GZ - R_C + 1;
+  if (force->newton_pair) comm->reverse_comm(this);
+  // the same sums as pass 1 of pair slm/surface and as fix slm/shift's: they
+  // need not repeat them
+  hub->colour = row + R_C;
+  hub->colour_stride = NROW;
+  hub->colour_list = list;
+  hub->colour_tensile = tens ? R_TX - R_C : -1;
   const int *type = atom->type;
   for (int i = 0; i < nlocal; i++) {
-    const double *c = cs + (bigint) NCS * i;
+    const double *c = row + (bigint) NROW * i;
     double *s = sg + (bigint) NSG * i;
     s[SG_S] = -1.0;
     s[SG_NX] = s[SG_NY] = s[SG_NZ] = 0.0;
     const int t = type[i];
-    if (tk[FixSLM::NTK * i + FixSLM::TK_VOL] == 0.0 || ctab[t].size() < 3) continue;
-    if (!(c[CS_C] < ctab[t][2])) continue;
-    const double g = std::sqrt(c[CS_GX] * c[CS_GX] + c[CS_GY] * c[CS_GY] + c[CS_GZ] * c[CS_GZ]);
+    if (c[R_V] == 0.0 || ctab[t].size() < 3) continue;
+    if (!(c[R_C] < ctab[t][2])) continue;
+    const double g = std::sqrt(c[R_GX] * c[R_GX] + c[R_GY] * c[R_GY] + c[R_GZ] * c[R_GZ]);
     if (!(g > 0.0)) continue;    // a lone particle: no surface plane
-    s[SG_S] = SLM::depth_from_colour(ctab[t], dxt[t], c[CS_C]);
+    s[SG_S] = SLM::depth_from_colour(ctab[t], dxt[t], c[R_C]);
     // grad C points into the material: the outward normal is its opposite
-    s[SG_NX] = -c[CS_GX] / g;
-    s[SG_NY] = -c[CS_GY] / g;
-    s[SG_NZ] = -c[CS_GZ] / g;
+    s[SG_NX] = -c[R_GX] / g;
+    s[SG_NY] = -c[R_GY] / g;
+    s[SG_NZ] = -c[R_GZ] / g;
   }
   comm->forward_comm(this);
   images();
 }
 
-template <int IMAGE> void PairSLMConduction::eval()
+/* ----------------------------------------------------------------------
+   the pair loop: all it reads of j is the first cache line of j's row, all it
+   adds to j the second.  Per pair, with kbar = 4 chi_i chi_j / (chi_i + chi_j),
+   g = kbar (T_i - T_j) r W'(r) / (r^2 + eta^2); dH_i += g V_j / rho_i and
+   dH_j -= g V_i / rho_j.  One division per pair serves both 1/(r ((chi_i +
+   chi_j)(r^2 + eta^2))) terms: W'/r for the colour gradient and the exchange.
+------------------------------------------------------------------------- */
+
+template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
 {
-  const double *tk = hub->tk[0];    // rows are contiguous: index by NTK*i
-  const double *xx = atom->x[0];
-  double *dHdt = hub->dHdt;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
-  const SLM::CubicSpline kern = hub->kernel;    // a local copy: no aliasing with dHdt
+  const SLM::CubicSpline kern = hub->kernel;    // a local copy: no aliasing with the rows
   const double eta2 = 0.01 * kern.h * kern.h;
   const double cut2 = kern.support() * kern.support();
   const double w0 = kern.w(0.0);
-  double *const csw = cs;    // a local: the compiler need not reload it after stores
+  double *const rw = row;    // a local: the compiler need not reload it after stores
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  int jmax = 0;
+  for (int ii = 0; ii < inum; ii++) jmax = std::max(jmax, numneigh[ilist[ii]]);
+  if ((int) scratch.size() < NSCR * jmax) scratch.resize((size_t) NSCR * jmax);
+  // per row, the neighbours inside the support in three stages: select them,
+  // then their kernel values in a loop without dependences between pairs
+  // (sqrt and division pipeline, and vectorise), then the sums
+  double *const sdx = scratch.data(), *const sdy = sdx + jmax, *const sdz = sdy + jmax;
+  double *const sr = sdz + jmax, *const sdw = sr + jmax, *const sw = sdw + jmax;
+  double *const sj = sw + jmax;    // j, as a double (exact below 2^53)
 
-  // per pair: g = 4 chi_i chi_j (T_i - T_j) r W'(r) / ((chi_i + chi_j)(r^2 + eta^2)),
-  // dH_i += g V_j / rho_i and dH_j -= g V_i / rho_j (V = m/rho): one division per pair
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double *ti = tk + FixSLM::NTK * i;
-    const double ki = ti[FixSLM::TK_K];
-    const double Vi = ti[FixSLM::TK_VOL];
+    double *const ri = rw + (bigint) NROW * i;
+    const double ki = ri[R_K];
+    const double Vi = ri[R_V];
     // no conductivity: no exchange, but the particle's material still counts in
     // the colour of its neighbours
     if (ki == 0.0 && (!IMAGE || Vi == 0.0)) continue;
-    const double Ti = ti[FixSLM::TK_T];
-    const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    const double Ti = ri[R_T];
+    const double xi = ri[R_X], yi = ri[R_Y], zi = ri[R_Z];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double acc = 0.0, Ci = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
+    int n = 0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
+      const double *rj = rw + (bigint) NROW * j;
+      const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2) continue;
-      const double *tj = tk + FixSLM::NTK * j;
-      const double kj = tj[FixSLM::TK_K];    // 0 without material: g = 0
-      const double Vj = tj[FixSLM::TK_VOL];
-      const double r = std::sqrt(rsq);
-      const double dw = kern.dwdr_inside(r);
-      const double g = ki == 0.0 ? 0.0 : 4.0 * ki * kj * (Ti - tj[FixSLM::TK_T]) * r * dw /
-          ((ki + kj) * (rsq + eta2));
-      acc += g * Vj;
+      sdx[n] = dx;
+      sdy[n] = dy;
+      sdz[n] = dz;
+      sr[n] = rsq;
+      sj[n] = j;
+      n += rsq < cut2;    // no branch to mispredict in the skin
+    }
+    for (int k = 0; k < n; k++) {
+      const double r = std::sqrt(sr[k]);
+      sr[k] = r;
+      sdw[k] = kern.dwdr_inside(r);
+      if (IMAGE) sw[k] = kern.w_inside(r);
+    }
+    double acc = 0.0, Ci = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+    for (int k = 0; k < n; k++) {
+      const int j = static_cast<int>(sj[k]);
+      double *const rj = rw + (bigint) NROW * j;
+      const double dx = sdx[k], dy = sdy[k], dz = sdz[k];
+      const double r = sr[k], rsq = r * r, dw = sdw[k];
+      const double kj = rj[R_K];    // 0 without material: g = 0
+      const double Vj = rj[R_V];
       const bool jown = newton_pair || j < nlocal;
-      if (jown) dHdt[j] -= g * Vi * tj[FixSLM::TK_IRHO];
-      if (IMAGE) {
-        // (a particle without material has V = 0 and adds nothing; coincident
-        // particles have no direction)
-        const double W = kern.w_inside(r), wr = rsq > 0.0 ? dw / r : 0.0;
-        Ci += Vj * W;
-        gxi += Vj * wr * dx;
-        gyi += Vj * wr * dy;
-        gzi += Vj * wr * dz;
-        if (jown) {
-          double *cj = csw + (bigint) NCS * j;
-          cj[CS_C] += Vi * W;
-          cj[CS_GX] -= Vi * wr * dx;
-          cj[CS_GY] -= Vi * wr * dy;
-          cj[CS_GZ] -= Vi * wr * dz;
+      if (!IMAGE) {
+        const double g = 4.0 * ki * kj * (Ti - rj[R_T]) * r * dw / ((ki + kj) * (rsq + eta2));
+        acc += g * Vj;
+        if (jown) rj[R_DH] -= g * Vi * rj[R_IRHO];
+        continue;
+      }
+      // coincident particles have no direction, and two without conductivity
+      // exchange nothing: safe factors keep the one division finite
+      const double rs = r > 0.0 ? r : 1.0;
+      const double ks = ki + kj > 0.0 ? ki + kj : 1.0;
+      const double kr = ks * (rsq + eta2);
+      const double inv = 1.0 / (rs * kr);
+      const double wr = dw * kr * inv;    // W'/r
+      const double g = 4.0 * ki * kj * (Ti - rj[R_T]) * r * dw * rs * inv;
+      acc += g * Vj;
+      const double W = sw[k];
+      Ci += Vj * W;
+      gxi += Vj * wr * dx;
+      gyi += Vj * wr * dy;
+      gzi += Vj * wr * dz;
+      if (TENSILE) {
+        const double W2 = W * W, vw = Vj * wr * W2 * W2;
+        txi += vw * dx;
+        tyi += vw * dy;
+        tzi += vw * dz;
+      }
+      if (jown) {
+        const double vi = Vi * wr;
+        rj[R_DH] -= g * Vi * rj[R_IRHO];
+        rj[R_C] += Vi * W;
+        rj[R_GX] -= vi * dx;
+        rj[R_GY] -= vi * dy;
+        rj[R_GZ] -= vi * dz;
+        if (TENSILE) {
+          const double W2 = W * W, vw = vi * W2 * W2;
+          rj[R_TX] -= vw * dx;
+          rj[R_TY] -= vw * dy;
+          rj[R_TZ] -= vw * dz;
         }
       }
     }
-    dHdt[i] += acc * ti[FixSLM::TK_IRHO];
+    ri[R_DH] += acc * ri[R_IRHO];
     if (IMAGE) {
-      double *ci = csw + (bigint) NCS * i;
-      ci[CS_C] += Vi * w0 + Ci;
-      ci[CS_GX] += gxi;
-      ci[CS_GY] += gyi;
-      ci[CS_GZ] += gzi;
+      ri[R_C] += Vi * w0 + Ci;
+      ri[R_GX] += gxi;
+      ri[R_GY] += gyi;
+      ri[R_GZ] += gzi;
+      if (TENSILE) {
+        ri[R_TX] += txi;
+        ri[R_TY] += tyi;
+        ri[R_TZ] += tzi;
+      }
     }
   }
 }
@@ -274,7 +354,7 @@ int PairSLMConduction::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k = 0; k < NCS; k++) buf[m++] = cs[(bigint) NCS * i + k];
+    for (int k = 0; k < ncs; k++) buf[m++] = row[(bigint) NROW * i + R_C + k];
   return m;
 }
 
@@ -282,10 +362,10 @@ void PairSLMConduction::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   for (int i = 0; i < n; i++)
-    for (int k = 0; k < NCS; k++) cs[(bigint) NCS * list[i] + k] += buf[m++];
+    for (int k = 0; k < ncs; k++) row[(bigint) NROW * list[i] + R_C + k] += buf[m++];
 }
 
 double PairSLMConduction::memory_usage()
 {
-  return static_cast<double>(nmax) * (NCS + NSG) * sizeof(double);
+  return static_cast<double>(nmax) * (NROW + NSG) * sizeof(double);
 }

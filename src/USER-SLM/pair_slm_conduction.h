@@ -29,17 +29,26 @@ class PairSLMConduction : public PairSLM {
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
 
-  // colour sums (reverse) and the surface geometry (forward): depth below the
-  // free surface (-1: deeper than the images reach) and outward unit normal
-  enum { CS_C = 0, CS_GX, CS_GY, CS_GZ, NCS };
+  // per-atom rows, owned + ghost, 64-byte aligned: the first cache line holds
+  // all a pair reads of j, the second the sums it adds to j (colour C, grad C,
+  // fix slm/shift's tensile sum when it asks for it, dH/dt); the colour part
+  // is published to the other styles (FixSLM::colour)
+  enum { R_X = 0, R_Y, R_Z, R_T, R_K, R_V, R_IRHO,
+         R_C = 8, R_GX, R_GY, R_GZ, R_TX, R_TY, R_TZ, R_DH, NROW };
+  // the surface geometry (forward): depth below the free surface (-1: deeper
+  // than the images reach) and outward unit normal
   enum { SG_S = 0, SG_NX, SG_NY, SG_NZ, NSG };
 
  protected:
   int image;                                  // mirror images at free surfaces
-  double *cs, *sg;    // rows of NCS and NSG per owned + ghost atom
+  double *rowmem, *row;    // row: NROW per owned + ghost atom, aligned in rowmem
+  double *sg;              // NSG per owned + ghost atom
+  int ncs;                 // colour sums per atom in the reverse exchange
   int nmax;
+  enum { NSCR = 7 };
+  std::vector<double> scratch;    // NSCR columns of a neighbour row (eval)
   void images();
-  template <int IMAGE> void eval();
+  template <int IMAGE, int TENSILE> void eval();
 };
 
 }    // namespace LAMMPS_NS

@@ -17,6 +17,7 @@
 #include "neigh_list.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -255,6 +256,12 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
   const int *const ilist = list->ilist;
   const int *const numneigh = list->numneigh;
   int **const firstneigh = list->firstneigh;
+  int jmax = 0;
+  for (int ii = 0; ii < inum; ii++) jmax = std::max(jmax, numneigh[ilist[ii]]);
+  if ((int) scratch.size() < NSCR * jmax) scratch.resize((size_t) NSCR * jmax);
+  double *const sdx = scratch.data(), *const sdy = sdx + jmax, *const sdz = sdy + jmax;
+  double *const srsq = sdz + jmax, *const sr = srsq + jmax, *const sa = sr + jmax;
+  double *const sj = sa + jmax;    // j, as a double (exact below 2^53)
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -274,32 +281,54 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
     const int jnum = numneigh[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, dissi = 0.0, ddiffi = 0.0;
 
+    // stage 1: the pairs that interact, without a branch on the distance (the
+    // skin's pairs would mispredict)
+    int n = 0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      const double *const rj = rw + (bigint) NROW * j;
+      if (GENERAL) {
+        const double *const qj = qw + (bigint) NQ * j;
+        if (!liqi && !(qj[Q_LIQ] > 0.5)) continue;    // solid-solid: nothing moves
+        if (rj[R_VOL] == 0.0) continue;
+      }
+      const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      sdx[n] = dx;
+      sdy[n] = dy;
+      sdz[n] = dz;
+      srsq[n] = rsq;
+      sj[n] = j;
+      n += (rsq < cut2) & (rsq > 0.0);    // coincident particles: no direction
+    }
+    // stage 2, no dependences between pairs (sqrt and division pipeline and
+    // vectorise): every term of the pair is a = W'(r) / (r (r^2+eta^2)) times
+    // factors known before W' (grad W = a (r^2+eta^2) r_ij, F = r W'/(r^2+eta^2)
+    // = a r^2)
+    for (int k = 0; k < n; k++) {
+      const double rsq = srsq[k];
+      const double d = 1.0 / (rsq * (rsq + eta2));
+      const double r = std::sqrt(rsq);
+      sr[k] = r;
+      sa[k] = kern.dwdr_inside(r) * (r * d);
+    }
+
+    for (int k = 0; k < n; k++) {
+      const int j = static_cast<int>(sj[k]);
       double *const rj = rw + (bigint) NROW * j;
       const double *const qj = qw + (bigint) NQ * j;
       const bool liqj = GENERAL ? qj[Q_LIQ] > 0.5 : true;
-      if (GENERAL && !liqi && !liqj) continue;    // solid-solid: nothing moves
-      const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2) continue;
+      const double dx = sdx[k], dy = sdy[k], dz = sdz[k];
+      const double rsq = srsq[k], r = sr[k];
       const double Vj = rj[R_VOL];
-      if (GENERAL && Vj == 0.0) continue;
-      if (rsq == 0.0) continue;    // coincident particles: no direction
-      // every term of the pair is a = W'(r) / (r (r^2+eta^2)) times factors known
-      // before W' (grad W = a (r^2+eta^2) r_ij, F = r W'/(r^2+eta^2) = a r^2), so
-      // they are ready when the kernel, behind the sqrt, is; the one division does
-      // not wait for the sqrt either
       const double re = rsq + eta2;
-      const double d = 1.0 / (rsq * re);
-      const double r = std::sqrt(rsq);
-      double a = kern.dwdr_inside(r) * (r * d);
+      double a = sa[k];
       // wall_gradient peak: a liquid-solid pair closer than 2h/3 keeps the
       // spline's steepest gradient (Thomas & Couchman 1992), so a wall's push and
       // the compression that continuity registers do not fade as the liquid
       // closes in on a fixed particle; pairs at a lattice spacing or more (h <= 1.5
       // dx) are untouched
-      if (GENERAL && wall_peak && liqi != liqj && r < rpeak) a = dwpeak * (r * d);
+      if (GENERAL && wall_peak && liqi != liqj && r < rpeak) a = dwpeak * (r * (1.0 / (rsq * re)));
       // continuity with the walls' true velocity (0), viscosity with the mirror
       const double dvx = vxi - rj[R_VX], dvy = vyi - rj[R_VY], dvz = vzi - rj[R_VZ];
       const double dwx = GENERAL ? wxi - qj[Q_WX] : dvx;

@@ -13,6 +13,8 @@
 
 #include "pair_slm.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairSLMFlow : public PairSLM {
@@ -49,6 +51,8 @@ class PairSLMFlow : public PairSLM {
   int wall_peak;   // 1: liquid-solid pairs inside 2h/3 use the peak W' (keyword wall_gradient)
   int nmax;
   double g[3];     // body force per unit mass, for walls and diffusion
+  enum { NSCR = 7 };
+  std::vector<double> scratch;    // NSCR columns of a neighbour row (eval)
   void body_force(double *g);
   void wall_pass(int, int);
   void wall_state();
