@@ -36,6 +36,13 @@ set_target_properties(slmplugin PROPERTIES PREFIX "" SUFFIX ".so")
 # -fno-math-errno: std::sqrt in the pair loops becomes one instruction (no
 # errno branch); no style reads errno
 target_compile_options(slmplugin PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
+# the vector units of the build machine (AVX2/FMA...): about 20 % faster on the
+# complete model (doc/verification.md, benchmarks), but the plugin then needs a
+# CPU with the same instruction sets; off by default
+option(SLM_NATIVE "tune slmplugin.so for the CPU of the build machine (-march=native)" OFF)
+if(SLM_NATIVE)
+  target_compile_options(slmplugin PRIVATE -march=native)
+endif()
 
 # unit tests of the header-only physics (kernel, property laws, H <-> T)
 add_executable(slm_unit_tests tests/unit/test_physics.cpp)

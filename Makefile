@@ -9,6 +9,8 @@ VPY         := $(VENV)/bin/python
 LAMMPS_PIN  := lammps==2025.7.22.4.0
 MPICH_PIN   := mpich==5.0.2
 BUILD       := build
+# make clean plugin NATIVE=ON: a plugin tuned for this CPU (-march=native, CMakeLists.txt)
+NATIVE      ?= OFF
 PLUGIN      := $(BUILD)/slmplugin.so
 SOURCES     := $(wildcard src/USER-SLM/*.cpp src/USER-SLM/*.h) CMakeLists.txt cmake/SLMFindLAMMPS.cmake tests/unit/test_physics.cpp
 
@@ -26,7 +28,7 @@ $(VENV)/.stamp: python/pyproject.toml Makefile
 venv: $(VENV)/.stamp
 
 $(BUILD)/CMakeCache.txt: $(VENV)/.stamp CMakeLists.txt cmake/SLMFindLAMMPS.cmake
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSLM_LAMMPS=wheel -DSLM_PYTHON=$(abspath $(VPY))
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSLM_LAMMPS=wheel -DSLM_PYTHON=$(abspath $(VPY)) -DSLM_NATIVE=$(NATIVE)
 
 $(PLUGIN): $(BUILD)/CMakeCache.txt $(SOURCES)
 	cmake --build $(BUILD) -j 2

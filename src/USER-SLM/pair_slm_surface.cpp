@@ -125,10 +125,27 @@ void PairSLMSurface::init_style()
    flagged particles with their own kappa and grad_s sigma.
 ------------------------------------------------------------------------- */
 
+// the pairs within the support with a liquid surface end (both with material);
+// the first call of an evaluation scans the neighbour list and keeps them, the
+// later ones run over that short list in the same order (the same sums)
 template <class F> void PairSLMSurface::surface_pairs(const char *ls, bool coincident, F &&f)
 {
   const double *tk = hub->tk[0];
   const double *xx = atom->x[0];
+  auto vol = [tk](int i) { return tk[FixSLM::NTK * i + FixSLM::TK_VOL]; };
+  if (pairs_kept) {
+    const int np = static_cast<int>(spairs.size()) / 2;
+    for (int k = 0; k < np; k++) {
+      const int i = spairs[2 * k], j = spairs[2 * k + 1];
+      const double dx = xx[3 * i] - xx[3 * j], dy = xx[3 * i + 1] - xx[3 * j + 1],
+                   dz = xx[3 * i + 2] - xx[3 * j + 2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq == 0.0 && !coincident) continue;
+      f(i, j, ls[i] != 0, ls[j] != 0, vol(i), vol(j), dx, dy, dz, rsq);
+    }
+    return;
+  }
+  spairs.clear();
   const double cut2 = hub->kernel.support() * hub->kernel.support();
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -136,7 +153,7 @@ template <class F> void PairSLMSurface::surface_pairs(const char *ls, bool coinc
   int **firstneigh = list->firstneigh;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double Vi = tk[FixSLM::NTK * i + FixSLM::TK_VOL];
+    const double Vi = vol(i);
     if (Vi == 0.0) continue;
     const bool li = ls[i];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
@@ -148,12 +165,16 @@ template <class F> void PairSLMSurface::surface_pairs(const char *ls, bool coinc
       if (!li && !lj) continue;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2 || (rsq == 0.0 && !coincident)) continue;
-      const double Vj = tk[FixSLM::NTK * j + FixSLM::TK_VOL];
+      if (rsq >= cut2) continue;
+      const double Vj = vol(j);
       if (Vj == 0.0) continue;
+      spairs.push_back(i);
+      spairs.push_back(j);
+      if (rsq == 0.0 && !coincident) continue;
       f(i, j, li, lj, Vi, Vj, dx, dy, dz, rsq);
     }
   }
+  pairs_kept = 1;
 }
 
 void PairSLMSurface::compute(int eflag, int vflag)
@@ -258,6 +279,7 @@ void PairSLMSurface::compute(int eflag, int vflag)
   lsf.resize(nall);
   for (int i = 0; i < nall; i++) lsf[i] = liquid_surface(state[i]);
   const char *ls = lsf.data();
+  pairs_kept = 0;    // the flags are new: the next surface_pairs() collects the pairs
 
   // --- pass 1b: the moment matrix M = -sum_j V_j W'/r r_ij r_ij of the liquid
   // surface particles (over all their neighbours), for their corrected normals and

@@ -48,6 +48,8 @@ class PairSLMSurface : public PairSLM {
   double max_turn;           // largest turn of the corrected normal from grad C (rad)
   double **ca, **sb, **sd;
   std::vector<char> lsf;    // liquid surface flag of owned + ghost atoms (passes 1b-3)
+  std::vector<int> spairs;  // i, j of the pairs surface_pairs() runs over
+  int pairs_kept = 0;       // spairs holds this evaluation's pairs
   int nmax, stage;
   // visit the pairs within the support with a liquid surface particle at one end
   // (both with material; coincident pairs only if asked): f(i, j, li, lj, Vi, Vj,
