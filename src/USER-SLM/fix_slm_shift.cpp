@@ -6,6 +6,7 @@
 
 #include "slm_args.h"
 #include "slm_restart.h"
+#include "slm_rows.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -21,7 +22,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -177,8 +177,7 @@ void FixSLMShift::end_of_step()
     memory->create(g, (bigint) nmax * NG, "slm/shift:g");
     // 8 doubles of slack to start the rows on a cache line
     memory->create(rowmem, (bigint) nmax * NR + 8, "slm/shift:row");
-    const auto addr = reinterpret_cast<uintptr_t>(rowmem);
-    row = rowmem + ((64 - addr % 64) % 64) / sizeof(double);
+    row = SLM::cache_aligned(rowmem);
   }
 
   const int dim = domain->dimension;

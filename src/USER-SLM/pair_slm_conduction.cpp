@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "pair_slm_conduction.h"
+#include "slm_rows.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -17,7 +18,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <string>
 
 using namespace LAMMPS_NS;
@@ -92,8 +92,7 @@ void PairSLMConduction::compute(int eflag, int vflag)
     // 8 doubles of slack to start the rows on a cache line
     memory->create(rowmem, (bigint) nmax * NROW + 8, "slm/conduction:row");
     memory->create(sg, (bigint) nmax * NSG, "slm/conduction:sg");
-    const auto addr = reinterpret_cast<uintptr_t>(rowmem);
-    row = rowmem + ((64 - addr % 64) % 64) / sizeof(double);
+    row = SLM::cache_aligned(rowmem);
   }
   const double *tk = hub->tk[0];
   const double *xx = atom->x[0];
@@ -172,13 +171,13 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  int jmax = 0;
-  for (int ii = 0; ii < inum; ii++) jmax = std::max(jmax, numneigh[ilist[ii]]);
-  if ((int) scratch.size() < NSCR * jmax) scratch.resize((size_t) NSCR * jmax);
+
   // per row, the neighbours inside the support in three stages: select them,
   // then their kernel values in a loop without dependences between pairs
   // (sqrt and division pipeline, and vectorise), then the sums
-  double *const sdx = scratch.data(), *const sdy = sdx + jmax, *const sdz = sdy + jmax;
+  double *const sdx = scratch.columns(inum, ilist, numneigh, NSCR);
+  const int jmax = scratch.len;
+  double *const sdy = sdx + jmax, *const sdz = sdy + jmax;
   double *const sr = sdz + jmax, *const sdw = sr + jmax, *const sw = sdw + jmax;
   double *const sj = sw + jmax;    // j, as a double (exact below 2^53)
 

@@ -11,6 +11,7 @@
 #define LMP_PAIR_SLM_CONDUCTION_H
 
 #include "pair_slm.h"
+#include "slm_rows.h"
 
 #include <vector>
 
@@ -46,7 +47,7 @@ class PairSLMConduction : public PairSLM {
   int ncs;                 // colour sums per atom in the reverse exchange
   int nmax;
   enum { NSCR = 7 };
-  std::vector<double> scratch;    // NSCR columns of a neighbour row (eval)
+  SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval)
   void images();
   template <int IMAGE, int TENSILE> void eval();
 };

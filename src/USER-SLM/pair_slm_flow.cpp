@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "pair_slm_flow.h"
+#include "slm_rows.h"
 
 #include "slm_args.h"
 
@@ -19,7 +20,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <string>
 
 using namespace LAMMPS_NS;
@@ -120,11 +120,8 @@ void PairSLMFlow::compute(int eflag, int vflag)
     memory->create(rowmem, (bigint) nmax * NROW + 8, "slm/flow:row");
     memory->create(coldmem, (bigint) nmax * NQ + 8, "slm/flow:cold");
     memory->create(ws, nmax, NWS, "slm/flow:ws");
-    auto align = [](double *p) {
-      return reinterpret_cast<double *>((reinterpret_cast<uintptr_t>(p) + 63) & ~uintptr_t(63));
-    };
-    row = align(rowmem);
-    cold = align(coldmem);
+    row = SLM::cache_aligned(rowmem);
+    cold = SLM::cache_aligned(coldmem);
   }
   const int *type = atom->type;
   const double *mass = atom->mass;
@@ -256,10 +253,9 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
   const int *const ilist = list->ilist;
   const int *const numneigh = list->numneigh;
   int **const firstneigh = list->firstneigh;
-  int jmax = 0;
-  for (int ii = 0; ii < inum; ii++) jmax = std::max(jmax, numneigh[ilist[ii]]);
-  if ((int) scratch.size() < NSCR * jmax) scratch.resize((size_t) NSCR * jmax);
-  double *const sdx = scratch.data(), *const sdy = sdx + jmax, *const sdz = sdy + jmax;
+  double *const sdx = scratch.columns(inum, ilist, numneigh, NSCR);
+  const int jmax = scratch.len;
+  double *const sdy = sdx + jmax, *const sdz = sdy + jmax;
   double *const srsq = sdz + jmax, *const sr = srsq + jmax, *const sa = sr + jmax;
   double *const sj = sa + jmax;    // j, as a double (exact below 2^53)
 

@@ -12,8 +12,7 @@
 #define LMP_PAIR_SLM_FLOW_H
 
 #include "pair_slm.h"
-
-#include <vector>
+#include "slm_rows.h"
 
 namespace LAMMPS_NS {
 
@@ -52,7 +51,7 @@ class PairSLMFlow : public PairSLM {
   int nmax;
   double g[3];     // body force per unit mass, for walls and diffusion
   enum { NSCR = 7 };
-  std::vector<double> scratch;    // NSCR columns of a neighbour row (eval)
+  SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval)
   void body_force(double *g);
   void wall_pass(int, int);
   void wall_state();
