@@ -109,12 +109,7 @@ void PairSLMConduction::compute(int eflag, int vflag)
     for (int k = R_C; k < NROW; k++) r[k] = 0.0;
   }
   const int tens = image && hub->want_tensile;
-  if (!image)
-    eval<0, 0>();
-  else if (tens)
-    eval<1, 1>();
-  else
-    eval<1, 0>();
+  loop(tens);
   // the exchanges owned by ghosts go home with the hub's reverse exchange of dH/dt
   double *dHdt = hub->dHdt;
   const int nsum = force->newton_pair ? nall : nlocal;
@@ -158,6 +153,16 @@ void PairSLMConduction::compute(int eflag, int vflag)
    chi_j)(r^2 + eta^2))) terms: W'/r for the colour gradient and the exchange.
 ------------------------------------------------------------------------- */
 
+SLM_HOT void PairSLMConduction::loop(int tens)
+{
+  if (!image)
+    eval<0, 0>();
+  else if (tens)
+    eval<1, 1>();
+  else
+    eval<1, 0>();
+}
+
 template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
 {
   const int nlocal = atom->nlocal;
@@ -173,13 +178,15 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
   int **firstneigh = list->firstneigh;
 
   // per row, the neighbours inside the support in three stages: select them,
-  // then their kernel values in a loop without dependences between pairs
-  // (sqrt and division pipeline, and vectorise), then the sums
+  // then their kernel values and the pair's one division in a loop without
+  // dependences between pairs (sqrt and division pipeline, and vectorise),
+  // then the sums
   double *const sdx = scratch.columns(inum, ilist, numneigh, NSCR);
   const int jmax = scratch.len;
   double *const sdy = sdx + jmax, *const sdz = sdy + jmax;
-  double *const sr = sdz + jmax, *const sdw = sr + jmax, *const sw = sdw + jmax;
-  double *const sj = sw + jmax;    // j, as a double (exact below 2^53)
+  double *const sr = sdz + jmax, *const sk = sr + jmax, *const sw = sk + jmax;
+  double *const swr = sw + jmax, *const sgk = swr + jmax;
+  double *const sj = sgk + jmax;    // j, as a double (exact below 2^53)
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -203,28 +210,19 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
       sdy[n] = dy;
       sdz[n] = dz;
       sr[n] = rsq;
+      sk[n] = rj[R_K];    // 0 without material: no exchange
       sj[n] = j;
       n += rsq < cut2;    // no branch to mispredict in the skin
     }
+    // gk = 4 chi_i chi_j r W' / ((chi_i + chi_j)(r^2 + eta^2)), the exchange per
+    // unit temperature difference; wr = W'/r for the colour gradient
     for (int k = 0; k < n; k++) {
-      const double r = std::sqrt(sr[k]);
-      sr[k] = r;
-      sdw[k] = kern.dwdr_inside(r);
-      if (IMAGE) sw[k] = kern.w_inside(r);
-    }
-    double acc = 0.0, Ci = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-    for (int k = 0; k < n; k++) {
-      const int j = static_cast<int>(sj[k]);
-      double *const rj = rw + (bigint) NROW * j;
-      const double dx = sdx[k], dy = sdy[k], dz = sdz[k];
-      const double r = sr[k], rsq = r * r, dw = sdw[k];
-      const double kj = rj[R_K];    // 0 without material: g = 0
-      const double Vj = rj[R_V];
-      const bool jown = newton_pair || j < nlocal;
+      const double rsq = sr[k];
+      const double r = std::sqrt(rsq);
+      const double dw = kern.dwdr_inside(r);
+      const double kj = sk[k];
       if (!IMAGE) {
-        const double g = 4.0 * ki * kj * (Ti - rj[R_T]) * r * dw / ((ki + kj) * (rsq + eta2));
-        acc += g * Vj;
-        if (jown) rj[R_DH] -= g * Vi * rj[R_IRHO];
+        sgk[k] = 4.0 * ki * kj * r * dw / ((ki + kj) * (rsq + eta2));
         continue;
       }
       // coincident particles have no direction, and two without conductivity
@@ -233,10 +231,24 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
       const double ks = ki + kj > 0.0 ? ki + kj : 1.0;
       const double kr = ks * (rsq + eta2);
       const double inv = 1.0 / (rs * kr);
-      const double wr = dw * kr * inv;    // W'/r
-      const double g = 4.0 * ki * kj * (Ti - rj[R_T]) * r * dw * rs * inv;
+      swr[k] = dw * kr * inv;
+      sgk[k] = 4.0 * ki * kj * r * dw * rs * inv;
+      sw[k] = kern.w_inside(r);
+    }
+    double acc = 0.0, Ci = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+    for (int k = 0; k < n; k++) {
+      const int j = static_cast<int>(sj[k]);
+      double *const rj = rw + (bigint) NROW * j;
+      const double dx = sdx[k], dy = sdy[k], dz = sdz[k];
+      const double Vj = rj[R_V];
+      const bool jown = newton_pair || j < nlocal;
+      const double g = sgk[k] * (Ti - rj[R_T]);
       acc += g * Vj;
-      const double W = sw[k];
+      if (!IMAGE) {
+        if (jown) rj[R_DH] -= g * Vi * rj[R_IRHO];
+        continue;
+      }
+      const double W = sw[k], wr = swr[k];
       Ci += Vj * W;
       gxi += Vj * wr * dx;
       gyi += Vj * wr * dy;
@@ -279,7 +291,7 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
 
 // the image exchanges: rows of near-surface particles only (both ends of an
 // image pair are near the surface, so its row is one of theirs)
-void PairSLMConduction::images()
+SLM_HOT void PairSLMConduction::images()
 {
   const double *tk = hub->tk[0];
   const double *xx = atom->x[0];

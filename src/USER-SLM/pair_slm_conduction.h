@@ -46,10 +46,11 @@ class PairSLMConduction : public PairSLM {
   double *sg;              // NSG per owned + ghost atom
   int ncs;                 // colour sums per atom in the reverse exchange
   int nmax;
-  enum { NSCR = 7 };
+  enum { NSCR = 9 };
   SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval)
   void images();
-  template <int IMAGE, int TENSILE> void eval();
+  void loop(int tens);    // the eval variant for the step
+  template <int IMAGE, int TENSILE> SLM_INLINE void eval();
 };
 
 }    // namespace LAMMPS_NS

@@ -199,17 +199,7 @@ void PairSLMFlow::compute(int eflag, int vflag)
     comm->forward_comm(this);
   }
 
-  if (general) {
-    if (delta > 0.0)
-      eval<1, 1>(mu);
-    else
-      eval<1, 0>(mu);
-  } else {
-    if (delta > 0.0)
-      eval<0, 1>(mu);
-    else
-      eval<0, 0>(mu);
-  }
+  loop(general, delta > 0.0 ? 1 : 0, mu);
 
   // the sums into the outputs: ghosts' only with newton (reverse comm brings them home),
   // the continuity only for the liquid (solids keep rho = rho0(T))
@@ -237,6 +227,21 @@ void PairSLMFlow::compute(int eflag, int vflag)
    viscosities.  DIFF: density diffusion between liquid particles.
    Sums go into the rows (j) and locals (i); compute() applies them.
 ------------------------------------------------------------------------- */
+
+SLM_HOT void PairSLMFlow::loop(int general, int diff, double mu)
+{
+  if (general) {
+    if (diff)
+      eval<1, 1>(mu);
+    else
+      eval<1, 0>(mu);
+  } else {
+    if (diff)
+      eval<0, 1>(mu);
+    else
+      eval<0, 0>(mu);
+  }
+}
 
 template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
 {
@@ -287,6 +292,8 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
         const double *const qj = qw + (bigint) NQ * j;
         if (!liqi && !(qj[Q_LIQ] > 0.5)) continue;    // solid-solid: nothing moves
         if (rj[R_VOL] == 0.0) continue;
+      } else if (DIFF) {
+        __builtin_prefetch(qw + (bigint) NQ * j);    // read in stage 3 (diffusion)
       }
       const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;
@@ -376,7 +383,7 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
    wall sums of solid particles over their liquid neighbours
 ------------------------------------------------------------------------- */
 
-void PairSLMFlow::wall_pass(int nlocal, int newton_pair)
+SLM_HOT void PairSLMFlow::wall_pass(int nlocal, int newton_pair)
 {
   const SLM::CubicSpline kern = hub->kernel;
   const double cut2 = kern.support() * kern.support();

@@ -55,7 +55,8 @@ class PairSLMFlow : public PairSLM {
   void body_force(double *g);
   void wall_pass(int, int);
   void wall_state();
-  template <int GENERAL, int DIFF> void eval(double mu);
+  void loop(int general, int diff, double mu);    // the eval variant for the step
+  template <int GENERAL, int DIFF> SLM_INLINE void eval(double mu);
 };
 
 }    // namespace LAMMPS_NS

@@ -10,6 +10,17 @@
 #include <cstdint>
 #include <vector>
 
+// SLM_HOT: the hot pair loops get an x86-64-v3 (AVX2) clone beside the
+// baseline; the dynamic loader picks one for the CPU (CMake option SLM_CLONES)
+#ifdef SLM_USE_CLONES
+#define SLM_HOT __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define SLM_HOT
+#endif
+// the loop bodies the clones call, inlined so that each clone compiles them for
+// its own instruction set (GCC does not clone templates)
+#define SLM_INLINE inline __attribute__((always_inline))
+
 namespace SLM {
 
 // the first cache line at or after p (allocate 8 doubles of slack)
