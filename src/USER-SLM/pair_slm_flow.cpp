@@ -27,7 +27,8 @@ using namespace LAMMPS_NS;
 
 PairSLMFlow::PairSLMFlow(LAMMPS *lmp) :
     PairSLM(lmp, "slm/flow"), rowmem(nullptr), coldmem(nullptr), row(nullptr), cold(nullptr),
-    ws(nullptr), delta(0.0), wall_floor(0), wall_peak(0), nmax(0), g{0.0, 0.0, 0.0}
+    ws(nullptr), delta(0.0), wall_floor(0), wall_peak(0), nmax(0), g{0.0, 0.0, 0.0}, onec(1),
+    inv_c2(0.0)
 {
   comm_forward = 5;
   comm_reverse = NWS;
@@ -156,12 +157,16 @@ void PairSLMFlow::compute(int eflag, int vflag)
   // the liquid-only loop needs no phase tests, no wall velocities and one viscosity
   bool onemu = true;
   double mu = 0.0;
+  onec = 1;
+  double c = 0.0;
   for (int t = 1, first = 1; t <= atom->ntypes; t++) {
     if (!hub->has_material(t)) continue;
-    if (first) mu = hub->material(t).mu;
+    if (first) mu = hub->material(t).mu, c = hub->material(t).sound;
     onemu = onemu && hub->material(t).mu == mu;
+    onec = onec && hub->material(t).sound == c;
     first = 0;
   }
+  inv_c2 = onec && c > 0.0 ? 1.0 / (c * c) : 0.0;
   const int general = (nsolid > 0 || nnone > 0 || !onemu) ? 1 : 0;
 
   // the wall pass runs (on all ranks alike) only when some rank holds both phases
@@ -252,6 +257,11 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
   const double cut2 = kern.support() * kern.support();
   const double dfac = delta * kern.h;
   const double gx = g[0], gy = g[1], gz = g[2];
+  // the hydrostatic part of the diffusion only under a body force; with one
+  // sound speed its 1/c^2 is a constant (no division per pair)
+  const bool grav = gx != 0.0 || gy != 0.0 || gz != 0.0;
+  const bool one_c = onec;
+  const double ic2 = inv_c2;
   const double mu2 = mu + mu;
   const double rpeak = 2.0 * kern.h / 3.0, dwpeak = kern.dwdr(rpeak);
   const int inum = list->inum;
@@ -362,9 +372,12 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
       // ddiff = 2 delta h c X (-W'/r) r^2/(r^2+eta^2)
       if (DIFF && liqi && liqj) {
         const double cij = 0.5 * (ci + qj[Q_C]);
-        const double rhoij = 0.5 * (rhoi + qj[Q_RHO]);
-        const double excess =
-            qj[Q_EPS] - epsi + rhoij * (gx * dx + gy * dy + gz * dz) / (cij * cij);
+        double hyd = 0.0;
+        if (grav) {
+          const double rgr = 0.5 * (rhoi + qj[Q_RHO]) * (gx * dx + gy * dy + gz * dz);
+          hyd = one_c ? rgr * ic2 : rgr / (cij * cij);
+        }
+        const double excess = qj[Q_EPS] - epsi + hyd;
         const double ddiff = a * (-2.0 * dfac * cij * excess * rsq);
         ddiffi += Vj * ddiff;
         rj[R_DIFF] -= Vi * ddiff;

@@ -50,6 +50,8 @@ class PairSLMFlow : public PairSLM {
   int wall_peak;   // 1: liquid-solid pairs inside 2h/3 use the peak W' (keyword wall_gradient)
   int nmax;
   double g[3];     // body force per unit mass, for walls and diffusion
+  int onec;        // every material has the same sound speed c ...
+  double inv_c2;   // ... and this is 1/c^2 (diffusion's hydrostatic term)
   enum { NSCR = 7 };
   SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval)
   void body_force(double *g);
