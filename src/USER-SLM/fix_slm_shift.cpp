@@ -277,7 +277,7 @@ void FixSLMShift::end_of_step()
 }
 
 // the kernel sums g_i of the shift, over this fix's own list
-void FixSLMShift::gradient_sums()
+SLM_HOT void FixSLMShift::gradient_sums()
 {
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
@@ -341,7 +341,7 @@ void FixSLMShift::gradient_sums()
 // with the sums shared: the smallest colour over each atom and its
 // neighbours, needed only below C_s + 0.05 (where the projection starts), so
 // only pairs with a colour below that are looked at
-void FixSLMShift::surface_min()
+SLM_HOT void FixSLMShift::surface_min()
 {
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;

@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "pair_slm_surface.h"
+#include "slm_rows.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -128,7 +129,7 @@ void PairSLMSurface::init_style()
 // the pairs within the support with a liquid surface end (both with material);
 // the first call of an evaluation scans the neighbour list and keeps them, the
 // later ones run over that short list in the same order (the same sums)
-template <class F> void PairSLMSurface::surface_pairs(const char *ls, bool coincident, F &&f)
+template <class F> SLM_INLINE void PairSLMSurface::surface_pairs(const char *ls, bool coincident, F &&f)
 {
   const double *tk = hub->tk[0];
   const double *xx = atom->x[0];
@@ -180,6 +181,11 @@ template <class F> void PairSLMSurface::surface_pairs(const char *ls, bool coinc
 void PairSLMSurface::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  evaluate();
+}
+
+SLM_HOT void PairSLMSurface::evaluate()
+{
   hub->ensure_ghosts();
 
   const int nlocal = atom->nlocal;

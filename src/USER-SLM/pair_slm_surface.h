@@ -10,6 +10,7 @@
 #define LMP_PAIR_SLM_SURFACE_H
 
 #include "pair_slm.h"
+#include "slm_rows.h"
 
 #include <vector>
 
@@ -54,7 +55,8 @@ class PairSLMSurface : public PairSLM {
   // visit the pairs within the support with a liquid surface particle at one end
   // (both with material; coincident pairs only if asked): f(i, j, li, lj, Vi, Vj,
   // dx, dy, dz, rsq)
-  template <class F> void surface_pairs(const char *ls, bool coincident, F &&f);
+  template <class F> SLM_INLINE void surface_pairs(const char *ls, bool coincident, F &&f);
+  void evaluate();    // the passes of compute()
 };
 
 }    // namespace LAMMPS_NS
