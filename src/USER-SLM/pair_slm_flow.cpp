@@ -302,8 +302,6 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
         const double *const qj = qw + (bigint) NQ * j;
         if (!liqi && !(qj[Q_LIQ] > 0.5)) continue;    // solid-solid: nothing moves
         if (rj[R_VOL] == 0.0) continue;
-      } else if (DIFF) {
-        __builtin_prefetch(qw + (bigint) NQ * j);    // read in stage 3 (diffusion)
       }
       const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;

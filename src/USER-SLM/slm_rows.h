@@ -1,6 +1,7 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   USER-SLM: per-atom rows and neighbour-row scratch shared by the pair loops
-   (pair slm/flow, slm/conduction) and fix slm/shift.
+   USER-SLM: what the neighbour loops (pairs slm/flow, slm/conduction,
+   slm/surface, fix slm/shift) share: aligned per-atom rows, neighbour-row
+   scratch, and the attributes that give them their AVX2 clones.
 ------------------------------------------------------------------------- */
 
 #ifndef SLM_ROWS_H
