@@ -43,11 +43,11 @@ option(SLM_NATIVE "tune slmplugin.so for the CPU of the build machine (-march=na
 if(SLM_NATIVE)
   target_compile_options(slmplugin PRIVATE -march=native)
 endif()
-# the pair loops in two clones, baseline x86-64 and x86-64-v3 (AVX2), the
-# loader picks the one the CPU runs (GCC target_clones, slm_rows.h); the plugin
+# the pair loops in three clones, baseline x86-64, x86-64-v3 (AVX2) and
+# x86-64-v4 (AVX-512); the loader picks the one the CPU runs (GCC target_clones, slm_rows.h); the plugin
 # stays portable.  No contraction into FMA: the clones (and a NATIVE build)
 # give bitwise the same results on every CPU.
-option(SLM_CLONES "AVX2 clones of the pair loops beside the baseline code (x86-64, GCC)" ON)
+option(SLM_CLONES "AVX2 and AVX-512 clones of the pair loops beside the baseline code (x86-64, GCC)" ON)
 target_compile_options(slmplugin PRIVATE -ffp-contract=off)
 if(SLM_CLONES AND NOT SLM_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64"
    AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)

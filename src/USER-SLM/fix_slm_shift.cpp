@@ -344,6 +344,7 @@ SLM_HOT void FixSLMShift::gradient_sums()
 SLM_HOT void FixSLMShift::surface_min()
 {
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
   const double cut2 = hub->kernel.support() * hub->kernel.support();
   const double cmax = csurf + 0.05;
@@ -353,10 +354,21 @@ SLM_HOT void FixSLMShift::surface_min()
   int **firstneigh = list->firstneigh;
   const double *const rw = row;
   double *const gw = g;
+  // only pairs with an end below cmax change a minimum: one byte per atom
+  // (material, near the surface) lets an interior row skip its interior
+  // neighbours without touching their rows; a min is exact in any order
+  enum { MAT = 1, NEAR = 2 };
+  flags.resize(nall);
+  for (int i = 0; i < nall; i++) {
+    const double *r = rw + (bigint) NR * i;
+    flags[i] = r[R_V] == 0.0 ? 0 : (r[R_C] < cmax ? MAT | NEAR : MAT);
+  }
+  const unsigned char *const fl = flags.data();
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
+    if (!fl[i]) continue;    // no material
+    const unsigned char need = fl[i] & NEAR ? MAT : MAT | NEAR;
     const double *ri = rw + (bigint) NR * i;
-    if (ri[R_V] == 0.0) continue;    // no material
     const double Ci = ri[R_C];
     const bool movi = ri[R_IW] != 0.0;
     double cmin = gw[(bigint) NG * i + 3];
@@ -364,14 +376,12 @@ SLM_HOT void FixSLMShift::surface_min()
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      if ((fl[j] & need) != need) continue;    // changes no projection
       const double *rj = rw + (bigint) NR * j;
-      const double Cj = rj[R_C];
-      if (!(std::min(Ci, Cj) < cmax)) continue;    // changes no projection
-      if (rj[R_V] == 0.0) continue;
       const double dx = ri[R_X] - rj[R_X], dy = ri[R_Y] - rj[R_Y], dz = ri[R_Z] - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2 || rsq == 0.0) continue;
-      if (movi) cmin = std::min(cmin, Cj);
+      if (movi) cmin = std::min(cmin, rj[R_C]);
       if ((j < nlocal || newton_pair) && rj[R_IW] != 0.0) {
         double *gj = gw + (bigint) NG * j + 3;
         *gj = std::min(*gj, Ci);

@@ -10,6 +10,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixSLMShift : public Fix {
@@ -60,6 +62,7 @@ class FixSLMShift : public Fix {
   double *colour;    // per atom colour C, owned + ghost
   int nmax;
   int nrev;          // values per atom in the reverse exchange: NG, or 1 (the min)
+  std::vector<unsigned char> flags;    // surface_min: material, near the surface
   void gradient_sums();
   void surface_min();
   double last_max;    // largest shift of the last step (m)

@@ -326,8 +326,10 @@ SLM_HOT void PairSLMSurface::evaluate()
     const int i = ilist[ii];
     if (ls[i]) sb[i][SB_KDEN] += vol(i) * w0;
   }
+  // (always_inline: GCC would call it out of line, from the baseline code)
   surface_pairs(ls, false, [&](int i, int j, bool li, bool lj, double Vi, double Vj,
-                               double dx, double dy, double dz, double rsq) {
+                               double dx, double dy, double dz, double rsq)
+                               __attribute__((always_inline)) {
     const double r = std::sqrt(rsq);
     const double W = kern.w(r), wr = kern.dwdr_over_r(r);
     // (n_j - n_i).grad_i W and (T_j - T_i) grad_i W serve both ends of the pair

@@ -1,7 +1,7 @@
 /* -*- c++ -*- ----------------------------------------------------------
    USER-SLM: what the neighbour loops (pairs slm/flow, slm/conduction,
    slm/surface, fix slm/shift) share: aligned per-atom rows, neighbour-row
-   scratch, and the attributes that give them their AVX2 clones.
+   scratch, and the attributes that give them their AVX2 and AVX-512 clones.
 ------------------------------------------------------------------------- */
 
 #ifndef SLM_ROWS_H
@@ -11,10 +11,12 @@
 #include <cstdint>
 #include <vector>
 
-// SLM_HOT: the hot pair loops get an x86-64-v3 (AVX2) clone beside the
-// baseline; the dynamic loader picks one for the CPU (CMake option SLM_CLONES)
+// SLM_HOT: the hot pair loops get x86-64-v4 (AVX-512) and x86-64-v3 (AVX2)
+// clones beside the baseline; the dynamic loader picks one for the CPU (CMake
+// option SLM_CLONES).  v4 runs 8-wide the stages that vectorise: about 10 %
+// fewer cycles than v3 on the complete model (doc/verification.md)
 #ifdef SLM_USE_CLONES
-#define SLM_HOT __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define SLM_HOT __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define SLM_HOT
 #endif
