@@ -71,6 +71,38 @@ def test_track_metrics_of_a_constructed_track():
     assert m2["track_gaps"] == 3
 
 
+def test_extent_parts_of_a_constructed_track():
+    """The substrate melt extent taken apart: a band melted down to 2 dx below the
+    top is one cluster, W wide in depth layers 0 and 1 and in its 2-98 % width;
+    a detached melted particle at the side is stray and leaves the core alone; the
+    top layer lifted above z = 0 counts as raised."""
+    dx, nx, ny, nz = 5e-6, 100, 32, 6
+    f = _lattice_frame(nx, ny, nz, dx)
+    yc, W = 0.5 * ny * dx, 12 * dx
+    ids = f["id"].astype(np.int64)
+    sub = f["type"] == 1
+    band = (np.abs(f["y"] - yc) < 0.5 * W) & (f["z"] > -2 * dx)
+    kw = dict(x0=0.0, r_laser=30e-6)
+    p = powder_track.extent_parts(f, ids, np.where(band, 1.0, 0.0), dx, nx * dx, **kw)
+    for k in ("core", "q", "layer_0", "layer_1"):
+        assert p[k] == pytest.approx(W, rel=1e-12), k
+    assert p["layer_2"] == 0.0 and p["raised"] == 0.0 and p["stray"] == 0.0
+    assert p["clusters"] == 1
+    m, _ = powder_track.track_metrics(f, ids, np.where(band, 1.0, 0.0), dx, nx * dx, yc, **kw)
+    side = sub & (np.abs(f["y"] - dx / 2) < 1e-12) & (np.abs(f["x"] - 50.5 * dx) < 1e-12) & \
+        (np.abs(f["z"] + 0.5 * dx) < 1e-12)
+    assert side.sum() == 1
+    ps = powder_track.extent_parts(f, ids, np.where(band | side, 1.0, 0.0), dx, nx * dx, **kw)
+    assert ps["core"] == pytest.approx(W, rel=1e-12)
+    assert ps["stray"] == pytest.approx(1.0 / m["slices"], rel=1e-12)
+    assert ps["clusters"] == 2
+    # the band's top substrate layer lifted by 2 dx: raised, and gone from layer 0
+    lift = dict(f, z=np.where(band & sub & (f["z"] > -dx), f["z"] + 2 * dx, f["z"]))
+    pl = powder_track.extent_parts(lift, ids, np.where(band, 1.0, 0.0), dx, nx * dx, **kw)
+    assert pl["raised"] == pytest.approx(W, rel=1e-12)
+    assert pl["layer_0"] == 0.0 and pl["layer_1"] == pytest.approx(W, rel=1e-12)
+
+
 def test_peak_liquid_fraction(tmp_path):
     """The melt record's peak is the largest f_L per particle over all frames."""
     frames = [(0, [0.0, 0.1, 0.0]), (50, [0.7, 0.2, 0.0]), (100, [0.3, 0.1, 0.4])]

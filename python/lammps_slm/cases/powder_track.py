@@ -75,6 +75,22 @@ def band_width(y, z, melted, dx, box_y, top=3):
     return on.sum() * box_y / nb, bool(on.all())
 
 
+def _by_id(end, ids):
+    """x, y, z and type of a dump frame in the order of the melt record's ids."""
+    order = np.argsort(end["id"])
+    fid = end["id"][order].astype(np.int64)
+    if fid.shape != ids.shape or np.any(fid != ids):
+        raise RuntimeError("the end state and the melt record hold different particles")
+    x, y, z = (np.asarray(end[c])[order] for c in ("x", "y", "z"))
+    return x, y, z, np.asarray(end["type"])[order].astype(int)
+
+
+def _slices(x0, r_laser, x_beam, bin_width):
+    """The measured stretch of the track, x0 + 2 r_L to x_beam - 2 r_L, and its slices."""
+    lo, hi = x0 + 2 * r_laser, x_beam - 2 * r_laser
+    return lo, hi, np.arange(lo, hi + 0.5 * bin_width, bin_width)
+
+
 def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_width=BIN,
                   box_y=GEOMETRY["box"][1]):
     """Melt-track metrics from the end state (a dump frame) and the peak f_L.
@@ -86,17 +102,11 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     band widths (band_width of the surface of all particles and of the substrate's;
     band_saturated counts the bands in which every column melted) and the
     depth below the substrate's top."""
-    order = np.argsort(end["id"])
-    fid = end["id"][order].astype(np.int64)
-    if fid.shape != ids.shape or np.any(fid != ids):
-        raise RuntimeError("the end state and the melt record hold different particles")
-    x, y, z = (end[c][order] for c in ("x", "y", "z"))
-    typ = end["type"][order].astype(int)
+    x, y, z, typ = _by_id(end, ids)
     melted = peak > 0.5
     powder = typ == 2
     substrate = ~powder
-    lo, hi = x0 + 2 * r_laser, x_beam - 2 * r_laser
-    edges = np.arange(lo, hi + 0.5 * bin_width, bin_width)
+    lo, hi, edges = _slices(x0, r_laser, x_beam, bin_width)
     widths, sub_widths, depths, gaps = [], [], [], 0
     bands, sub_bands, saturated = [], [], 0
     for a, b in zip(edges[:-1], edges[1:]):
@@ -133,6 +143,47 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
         "powder_melted_fraction": float(melted[powder].sum() / max(1, powder.sum())),
         "powder_melted_fraction_in_beam_swath": float(melted[swath].sum() / max(1, swath.sum())),
     }, {"widths": widths, "edges": edges}
+
+
+def extent_parts(end, ids, peak, dx, x_beam, x0=X0, r_laser=R_LASER, bin_width=BIN, layers=4):
+    """Where the substrate melt extent of track_metrics comes from (means over its slices,
+    in m; stray per slice). ``core``: the extent of the largest connected cluster of
+    melted substrate particles (neighbours closer than 1.5 dx) over the measured
+    stretch, that is without melted particles detached from the pool; ``stray``: melted
+    substrate particles outside that cluster; ``q``: the width between the 2nd and 98th
+    percentiles of y, + dx; ``raised``: the extent of those now above the substrate's top
+    face z = 0 (pushed up by the melt); ``layer_k``: of those in the end state's depth
+    layer -(k+1) dx <= z < -k dx. ``clusters``: the number of connected clusters."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+    x, y, z, typ = _by_id(end, ids)
+    lo, hi, edges = _slices(x0, r_laser, x_beam, bin_width)
+    ms = (peak > 0.5) & (typ != 2) & (x >= lo) & (x < hi)
+    idx = np.flatnonzero(ms)
+    core = np.zeros(len(x), bool)
+    ncl = 0
+    if idx.size:
+        pairs = cKDTree(np.c_[x[idx], y[idx], z[idx]]).query_pairs(1.5 * dx, output_type="ndarray")
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])),
+                           shape=(idx.size, idx.size))
+        ncl, lab = connected_components(graph, directed=False)
+        core[idx[lab == np.bincount(lab).argmax()]] = True
+    ext = lambda m: np.ptp(y[m]) + dx if m.any() else 0.0
+    keys = ["core", "stray", "q", "raised"] + [f"layer_{k}" for k in range(layers)]
+    rows = {k: [] for k in keys}
+    for a, b in zip(edges[:-1], edges[1:]):
+        inside = (x >= a) & (x < b)
+        s = ms & inside
+        rows["core"].append(ext(core & inside))
+        rows["stray"].append(float(s.sum() - (core & inside).sum()))
+        rows["q"].append(np.percentile(y[s], 98) - np.percentile(y[s], 2) + dx if s.any() else 0.0)
+        rows["raised"].append(ext(s & (z >= 0)))
+        for k in range(layers):
+            rows[f"layer_{k}"].append(ext(s & (z < -k * dx) & (z >= -(k + 1) * dx)))
+    out = {k: float(np.mean(v)) for k, v in rows.items()}
+    out["clusters"] = int(ncl)
+    return out
 
 
 def field_png(path, png, yc, dx, title):
