@@ -103,6 +103,47 @@ def test_extent_parts_of_a_constructed_track():
     assert pl["layer_0"] == 0.0 and pl["layer_1"] == pytest.approx(W, rel=1e-12)
 
 
+def _write_run(d, f, melted, t):
+    """A finished powder-track run for bench/powder_seeds.py: melt record and snapshot."""
+    d.mkdir()
+    n = len(f["id"])
+    head = "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS pp pp pp\n" \
+        "0 1\n0 1\n0 1\n" % n
+    rows = "\n".join(f"{int(i)} {float(m):.1f}" for i, m in zip(f["id"], melted))
+    (d / "track.dump.melt").write_text(head.format(0) + "ITEM: ATOMS id f_hub[3]\n" + rows + "\n")
+    rows = "\n".join(f"{int(i)} {int(ty)} {x:.17g} {y:.17g} {z:.17g}"
+                      for i, ty, x, y, z in zip(f["id"], f["type"], f["x"], f["y"], f["z"]))
+    (d / "track.dump.700us").write_text(f"ITEM: TIME\n{t:.17g}\n" + head.format(100) +
+                                        "ITEM: ATOMS id type x y z\n" + rows + "\n")
+
+
+def test_powder_seeds_tabulates_finished_runs(tmp_path):
+    """bench/powder_seeds.py --analyse-only on constructed runs: two seeds per powder
+    whose melted bands are 10 and 11 dx (uniform) and 12 and 13 dx (17-25 um) wide:
+    the pool's extent differs by -2 dx = -10 um with a standard error of 0.5 dx."""
+    import json
+    import subprocess
+    import sys
+    dx, nx, ny, nz = 5e-6, 100, 32, 6
+    f = _lattice_frame(nx, ny, nz, dx)
+    t = nx * dx / powder_track.SPEED    # the beam at the end of the box
+    keys = ["track_width_mean_um", "track_band_width_mean_um", "substrate_melt_width_mean_um",
+            "substrate_band_width_mean_um", "melt_depth_mean_um", "powder_melted_fraction"]
+    for tag, kind, cols in (("ci_s1", "uniform", 10), ("ci_s2", "uniform", 11),
+                            ("ci_range_s1", "range", 12), ("ci_range_s2", "range", 13)):
+        band = (f["y"] < cols * dx) & (f["z"] > -2 * dx)
+        _write_run(tmp_path / tag, f, band, t)
+        m = dict({k: float(cols) for k in keys}, powder=kind, dx=dx)
+        (tmp_path / f"{tag}.json").write_text(json.dumps({"metrics": m}))
+    script = Path(__file__).resolve().parents[1] / "bench" / "powder_seeds.py"
+    r = subprocess.run([sys.executable, str(script), "--analyse-only", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    row = [l for l in r.stdout.splitlines() if l.startswith("| extent of the connected pool")]
+    assert row == ["| extent of the connected pool | 52.50 +- 2.50 | 62.50 +- 2.50 | "
+                   "-10.00 +- 3.54 | -2.8 |"], r.stdout
+
+
 def test_peak_liquid_fraction(tmp_path):
     """The melt record's peak is the largest f_L per particle over all frames."""
     frames = [(0, [0.0, 0.1, 0.0]), (50, [0.7, 0.2, 0.0]), (100, [0.3, 0.1, 0.4])]
