@@ -202,7 +202,8 @@ void FixSLMShift::end_of_step()
     const bool mover = vol > 0.0 && (mask[i] & groupbit) && state[i][FixSLM::COL_PHASE] > 0.5;
     for (int k = 0; k < 3; k++) r[R_X + k] = xx[3 * i + k];
     r[R_V] = vol;
-    r[R_IW] = mover ? 1.0 / kern.w(spacing(vol)) : 0.0;
+    r[R_DP] = mover ? spacing(vol) : 0.0;
+    r[R_IW] = mover ? 1.0 / kern.w(r[R_DP]) : 0.0;
     r[R_C] = colour[i];
     double *gi = g + (bigint) NG * i;
     gi[0] = gi[1] = gi[2] = 0.0;
@@ -258,8 +259,7 @@ void FixSLMShift::end_of_step()
     }
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (len == 0.0) continue;
-    const double vol = row[(bigint) NR * i + R_V];
-    const double lim = cap * spacing(vol);
+    const double lim = cap * row[(bigint) NR * i + R_DP];
     double scale = 1.0;
     if (len > lim) {
       scale = lim / len;

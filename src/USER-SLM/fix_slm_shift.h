@@ -55,8 +55,8 @@ class FixSLMShift : public Fix {
   enum { NG = 4 };
   double *g;         // NG per atom
   // per-atom rows, owned + ghost, 64-byte aligned: what a pair reads of j
-  // (R_IW: 1/W(dp) for the particles that move, else 0)
-  enum { R_X = 0, R_Y, R_Z, R_V, R_IW, R_C, NR = 8 };
+  // (R_IW: 1/W(dp) for the particles that move, else 0; R_DP: their dp)
+  enum { R_X = 0, R_Y, R_Z, R_V, R_IW, R_C, R_DP, NR = 8 };
   double *rowmem;    // the allocation behind row
   double *row;
   double *colour;    // per atom colour C, owned + ghost
