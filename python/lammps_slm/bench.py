@@ -9,8 +9,10 @@ BENCH = Path(__file__).resolve().parents[2] / "bench"
 
 
 def _timed_runs(log):
-    """Pair and loop seconds of the runs that follow each 'BENCH name' marker."""
-    out, pending, cur = {}, None, {}
+    """The timed runs of a bench log, by round: a list of {name: {"loop", "pair",
+    "atoms"}}, one dict per round of the deck. Each run after a 'BENCH name' marker is
+    timed; a round ends when a name comes again."""
+    rounds, pending, cur = [], None, {}
     with open(log) as f:
         for line in f:
             if line.startswith("BENCH "):
@@ -21,73 +23,96 @@ def _timed_runs(log):
             s = [p.strip() for p in line.split("|")]
             if pending and cur and s[0] == "Pair" and len(s) >= 3:
                 cur["pair"] = float(s[2])
-                out[pending] = cur
+                if not rounds or pending in rounds[-1]:
+                    rounds.append({})
+                rounds[-1][pending] = cur
                 pending, cur = None, {}
+    return rounds
+
+
+def _median(v):
+    v = sorted(v)
+    n = len(v)
+    return 0.5 * (v[(n - 1) // 2] + v[n // 2])
+
+
+def _rounds(deck, name, n, steps, np_, reps, rounds, outdir, variables, styles):
+    """Every complete round of every repetition (process) of a deck on np_ ranks."""
+    out = []
+    for rep in range(reps):
+        wall, log = run_deck(BENCH / deck, dict(variables or {"n": n}, nsteps=steps,
+                                                rounds=rounds),
+                             np=np_, cwd=outdir, log=f"log.{name}.np{np_}.{rep}")
+        out += [r for r in _timed_runs(log) if all(st in r for st in styles)]
+    if not out:
+        raise RuntimeError(f"{outdir}/log.{name}.np{np_}.*: no complete round of {styles}")
     return out
 
 
-
 def side_by_side(deck, name, baseline, ours, n, steps, ranks, reps, outdir, progress,
-                 variables=None):
-    """Built-in style vs ours from one deck; min over reps of the warm run's Pair time.
+                 variables=None, rounds=3):
+    """Built-in style vs ours from one deck: the median over rounds of the ratio of the
+    two styles' timed runs in the same round.
 
-    The 'BENCH name' print comes after the warm-up run and before the timed one,
-    so the run after each marker is the timed one.
+    The deck alternates the two models `rounds` times in one process (and the whole
+    is repeated `reps` times): the ratio of a round compares runs a few seconds
+    apart, so the drift of a shared machine's speed cancels in it, and the median
+    over rounds is not pulled by a round that one of them ran in a slow spell.
     """
     outdir = Path(outdir)
     results = []
     for np_ in ranks:
-        best = {}
-        for rep in range(reps):
-            wall, log = run_deck(BENCH / deck, dict(variables or {"n": n}, nsteps=steps),
-                                 np=np_, cwd=outdir, log=f"log.{name}.np{np_}.{rep}")
-            for style, r in _timed_runs(log).items():
-                if style not in best or r["pair"] < best[style]["pair"]:
-                    best[style] = r
-        natoms = best["slm"]["atoms"]
-        row = {"np": np_, "particles": natoms, "steps": steps}
+        rs = _rounds(deck, name, n, steps, np_, reps, rounds, outdir, variables,
+                     ("builtin", "slm"))
+        natoms = rs[0]["slm"]["atoms"]
+        row = {"np": np_, "particles": natoms, "steps": steps, "rounds": len(rs)}
         for style in ("builtin", "slm"):
-            row[f"{style}_pair_s"] = best[style]["pair"]
-            row[f"{style}_pair_particle_steps_per_s"] = natoms * steps / best[style]["pair"]
-            row[f"{style}_loop_particle_steps_per_s"] = natoms * steps / best[style]["loop"]
-        row["throughput_ratio_pair"] = (row["slm_pair_particle_steps_per_s"]
-                                        / row["builtin_pair_particle_steps_per_s"])
-        row["throughput_ratio_loop"] = (row["slm_loop_particle_steps_per_s"]
-                                        / row["builtin_loop_particle_steps_per_s"])
+            row[f"{style}_pair_s"] = _median([r[style]["pair"] for r in rs])
+            for t in ("pair", "loop"):
+                row[f"{style}_{t}_particle_steps_per_s"] = _median(
+                    [natoms * steps / r[style][t] for r in rs])
+        for t in ("pair", "loop"):
+            ratios = [r["builtin"][t] / r["slm"][t] for r in rs]
+            row[f"throughput_ratio_{t}"] = _median(ratios)
+            row[f"throughput_ratio_{t}_rounds"] = ratios
         results.append(row)
         if progress:
             progress(f"  np={np_}: done")
     return {"benchmark": name, "baseline": baseline, "ours": ours,
             "note": "same particles, neighbour list and cutoff (3 dx, h = 1.5 dx) in one "
-                    "process; ratio > 1 means USER-SLM is faster; min of reps",
+                    "process; ratio > 1 means USER-SLM is faster; the median over rounds of "
+                    "the ratio within a round (rates: the median over rounds)",
             "results": results}
 
 
-def conduction(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_conduction", progress=print):
+def conduction(n=40, steps=200, ranks=(1, 2), reps=1, outdir="bench_conduction", progress=print,
+               rounds=3):
     return side_by_side("in.bench_conduction", "conduction",
                         "pair sph/heatconduction + fix sph/stationary (built-in SPH package)",
                         "pair slm/conduction + fix slm (chi(T), harmonic mean, enthalpy)",
-                        n, steps, ranks, reps, outdir, progress)
+                        n, steps, ranks, reps, outdir, progress, rounds=rounds)
 
 
-def flow(n=30, steps=200, ranks=(1, 2), reps=3, outdir="bench_flow", progress=print):
+def flow(n=30, steps=200, ranks=(1, 2), reps=1, outdir="bench_flow", progress=print, rounds=3):
     return side_by_side("in.bench_flow", "flow",
                         "pair sph/taitwater/morris + fix sph (built-in SPH package)",
                         "pair slm/flow + fix slm (rho0(T) EOS, Morris viscosity, dissipation, "
-                        "wall pass, enthalpy)", n, steps, ranks, reps, outdir, progress)
+                        "wall pass, enthalpy)", n, steps, ranks, reps, outdir, progress,
+                        rounds=rounds)
 
 
-def full(n=40, steps=200, ranks=(1, 2), reps=3, outdir="bench_full", progress=print):
+def full(n=40, steps=200, ranks=(1, 2), reps=1, outdir="bench_full", progress=print, rounds=3):
     return side_by_side("in.bench_full", "full",
                         "pair hybrid/overlay sph/taitwater/morris sph/heatconduction + fix sph "
                         "(built-in SPH package)",
                         "pair hybrid/overlay slm/flow slm/conduction slm/surface + fix slm + "
                         "fix slm/laser + fix slm/loss + fix slm/shift (the complete model, "
                         "settings of the spot deck)",
-                        n, steps, ranks, reps, outdir, progress)
+                        n, steps, ranks, reps, outdir, progress, rounds=rounds)
 
 
-def powder(n=5, steps=200, ranks=(1, 2), reps=3, outdir="bench_powder", progress=print):
+def powder(n=5, steps=200, ranks=(1, 2), reps=1, outdir="bench_powder", progress=print,
+           rounds=3):
     """The powder-track case (SPEC 3.4 geometry) at dx = n um with uniform 25 um grains."""
     from . import powder as pw
     from .cases.powder_track import GEOMETRY
@@ -103,7 +128,7 @@ def powder(n=5, steps=200, ranks=(1, 2), reps=3, outdir="bench_powder", progress
                         "the complete model of examples/powder_track (flow, conduction, "
                         "surface tension with Sahoo sigma(T), laser, losses, gravity)",
                         n, steps, ranks, reps, outdir, progress,
-                        variables={"data": "powder.data", "dx": dx})
+                        variables={"data": "powder.data", "dx": dx}, rounds=rounds)
 
 
 def table(res):
@@ -119,26 +144,27 @@ def table(res):
     return "\n".join(lines)
 
 
-def surface(n=24, steps=200, ranks=(1, 2), reps=3, outdir="bench_surface", progress=print):
-    """Pair time of slm/surface over that of slm/flow, same drop and neighbour list."""
+def surface(n=24, steps=200, ranks=(1, 2), reps=1, outdir="bench_surface", progress=print,
+            rounds=3):
+    """Pair time of slm/surface over that of slm/flow, same drop and neighbour list:
+    the median over rounds of the ratio within a round."""
     outdir = Path(outdir)
     rows = []
     for np_ in ranks:
-        best = {}
-        for rep in range(reps):
-            wall, log = run_deck(BENCH / "in.bench_surface", {"n": n, "nsteps": steps}, np=np_,
-                                 cwd=outdir, log=f"log.surface.np{np_}.{rep}")
-            for style, r in _timed_runs(log).items():
-                if style not in best or r["pair"] < best[style]["pair"]:
-                    best[style] = r
-        rows.append({"np": np_, "particles": best["flow"]["atoms"], "steps": steps,
-                     "flow_pair_s": best["flow"]["pair"], "surface_pair_s": best["surface"]["pair"],
-                     "surface_over_flow": best["surface"]["pair"] / best["flow"]["pair"]})
+        rs = _rounds("in.bench_surface", "surface", n, steps, np_, reps, rounds, outdir, None,
+                     ("flow", "surface"))
+        ratios = [r["surface"]["pair"] / r["flow"]["pair"] for r in rs]
+        rows.append({"np": np_, "particles": rs[0]["flow"]["atoms"], "steps": steps,
+                     "rounds": len(rs),
+                     "flow_pair_s": _median([r["flow"]["pair"] for r in rs]),
+                     "surface_pair_s": _median([r["surface"]["pair"] for r in rs]),
+                     "surface_over_flow": _median(ratios), "surface_over_flow_rounds": ratios})
         if progress:
             progress(f"  np={np_}: done")
     return {"benchmark": "surface", "ours": "pair slm/surface", "baseline": "pair slm/flow",
             "note": "a spherical drop of radius n/2 dx with the Marangoni term active; "
-                    "min of reps of the warm run's Pair time", "results": rows}
+                    "the median over rounds of the ratio of the warm runs' Pair time",
+            "results": rows}
 
 
 def surface_table(res):

@@ -86,7 +86,11 @@ def cmd_bench(a):
         return 2
     ranks = tuple(int(r) for r in a.np.split(","))
     size = {} if a.n is None else {"n": a.n}
-    res = bench.BENCHMARKS[a.name](steps=a.steps, ranks=ranks, reps=a.reps,
+    if a.reps < 1 or a.rounds < 1 or a.steps < 1:
+        print(f"slm bench: --reps, --rounds and --steps must be >= 1 (got {a.reps}, {a.rounds}, "
+              f"{a.steps})", file=sys.stderr)
+        return 2
+    res = bench.BENCHMARKS[a.name](steps=a.steps, ranks=ranks, reps=a.reps, rounds=a.rounds,
                                    outdir=a.out or f"bench_{a.name}", **size)
     print(bench.TABLES[a.name](res))
     if a.json:
@@ -243,7 +247,11 @@ def main(argv=None):
                    help="size: lattice points per side (conduction 40, flow 30, surface 24, "
                         "full 40), or dx in um (powder, default 5)")
     b.add_argument("--steps", type=int, default=200)
-    b.add_argument("--reps", type=int, default=3)
+    b.add_argument("--reps", type=int, default=1,
+                   help="LAMMPS processes per rank count (default 1)")
+    b.add_argument("--rounds", type=int, default=3,
+                   help="rounds per process: the two models in turn, the ratio taken within "
+                        "each round, the median reported (default 3)")
     b.add_argument("--json")
     b.add_argument("--out")
     b.set_defaults(func=cmd_bench)
