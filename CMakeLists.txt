@@ -44,8 +44,9 @@ if(SLM_NATIVE)
   target_compile_options(slmplugin PRIVATE -march=native)
 endif()
 # the pair loops in three clones, baseline x86-64, x86-64-v3 (AVX2) and
-# x86-64-v4 (AVX-512); the loader picks the one the CPU runs (GCC target_clones, slm_rows.h); the plugin
-# stays portable.  No contraction into FMA: the clones (and a NATIVE build)
+# x86-64-v4 (AVX-512); the loader picks the one the CPU runs (GCC
+# target_clones, slm_rows.h); the plugin stays portable.  No contraction into
+# FMA: the clones (and a NATIVE build)
 # give bitwise the same results on every CPU.
 option(SLM_CLONES "AVX2 and AVX-512 clones of the pair loops beside the baseline code (x86-64, GCC)" ON)
 target_compile_options(slmplugin PRIVATE -ffp-contract=off)

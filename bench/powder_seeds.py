@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 
 from lammps_slm.cases import powder_track as pt
-from lammps_slm.run import read_dump
 
 METRICS = [("track_width_mean_um", "track extent"), ("track_band_width_mean_um", "track band"),
            ("substrate_melt_width_mean_um", "substrate melt extent"),
@@ -47,10 +46,7 @@ def run_all(seeds, dx, out):
 
 def parts(run_dir, m):
     """extent_parts of one finished run, from its melt record and its last snapshot."""
-    ids, peak, _ = pt.peak_liquid_fraction(run_dir / "track.dump.melt")
-    snap = max(run_dir.glob("track.dump.*us"), key=lambda p: int(p.name.split(".")[-1][:-2]))
-    end = read_dump(snap)[-1][1]
-    x_beam = pt.X0 + pt.SPEED * float(end["time"])
+    _, ids, peak, _, end, x_beam = pt.end_state(run_dir)
     p = pt.extent_parts(end, ids, peak, m["dx"], x_beam)
     return {k: v * (1.0 if k in ("stray", "clusters") else 1e6) for k, v in p.items()}
 

@@ -122,7 +122,8 @@ def _cpu_has_avx2():
 @pytest.mark.mpi
 def test_avx2_clones_give_the_baseline_bits(tmp_path, monkeypatch):
     """The pair loops' clone that this CPU runs (x86-64-v4 with AVX-512, v3 with AVX2;
-    CMake SLM_CLONES, GCC target_clones) gives the same bits as the baseline code: walls, conduction images, surface tension, laser
+    CMake SLM_CLONES, GCC target_clones) gives the same bits as the baseline code:
+    walls, conduction images, surface tension, laser
     and shifting, 150 steps, against a plugin built with -DSLM_CLONES=OFF from the
     same settings.  Fails if the clones contract into FMA or reassociate."""
     so = lammps_slm.plugin_path()

@@ -40,8 +40,8 @@ def _rounds(deck, name, n, steps, np_, reps, rounds, outdir, variables, styles):
     """Every complete round of every repetition (process) of a deck on np_ ranks."""
     out = []
     for rep in range(reps):
-        wall, log = run_deck(BENCH / deck, dict(variables or {"n": n}, nsteps=steps,
-                                                rounds=rounds),
+        _, log = run_deck(BENCH / deck, dict(variables or {"n": n}, nsteps=steps,
+                                             rounds=rounds),
                              np=np_, cwd=outdir, log=f"log.{name}.np{np_}.{rep}")
         out += [r for r in _timed_runs(log) if all(st in r for st in styles)]
     if not out:

@@ -85,6 +85,22 @@ def _by_id(end, ids):
     return x, y, z, np.asarray(end["type"])[order].astype(int)
 
 
+def end_state(outdir):
+    """What the measurements of a finished run read from its folder: the snapshots
+    (by time), the melt record's ids, peak f_L and first-frame count, the last
+    snapshot's frame and the beam's x at its time."""
+    outdir = Path(outdir)
+    snaps = sorted(outdir.glob("track.dump.*us"), key=lambda p: int(re.findall(r"(\d+)us$", p.name)[0]))
+    ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
+    end = read_dump(snaps[-1])[-1][1]
+    return snaps, ids, peak, n_start, end, X0 + SPEED * float(end["time"])
+
+
+def _extent(y, sel, dx):
+    """y extent of the selected particles + dx (0 when none)."""
+    return np.ptp(y[sel]) + dx if sel.any() else 0.0
+
+
 def _slices(x0, r_laser, x_beam, bin_width):
     """The measured stretch of the track, x0 + 2 r_L to x_beam - 2 r_L, and its slices."""
     lo, hi = x0 + 2 * r_laser, x_beam - 2 * r_laser
@@ -119,8 +135,8 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
             saturated += int(full)
         if not ss.any():
             gaps += 1          # nothing of the substrate melted here: the track is broken
-        widths.append(np.ptp(y[s]) + dx if s.any() else 0.0)
-        sub_widths.append(np.ptp(y[ss]) + dx if ss.any() else 0.0)
+        widths.append(_extent(y, s, dx))
+        sub_widths.append(_extent(y, ss, dx))
         # depth of the melted substrate below its top face z = 0
         depths.append(max(0.0, -(z[ss].min() - 0.5 * dx)) if ss.any() else 0.0)
     widths, sub_widths, depths, bands, sub_bands = map(
@@ -169,7 +185,7 @@ def extent_parts(end, ids, peak, dx, x_beam, x0=X0, r_laser=R_LASER, bin_width=B
                            shape=(idx.size, idx.size))
         ncl, lab = connected_components(graph, directed=False)
         core[idx[lab == np.bincount(lab).argmax()]] = True
-    ext = lambda m: np.ptp(y[m]) + dx if m.any() else 0.0
+    ext = lambda m: _extent(y, m, dx)
     keys = ["core", "stray", "q", "raised"] + [f"layer_{k}" for k in range(layers)]
     rows = {k: [] for k in keys}
     for a, b in zip(edges[:-1], edges[1:]):
@@ -238,12 +254,9 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
     h = np.loadtxt(outdir / "track.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
-    snaps = sorted(outdir.glob("track.dump.*us"), key=lambda p: int(re.findall(r"(\d+)us$", p.name)[0]))
-    ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
-    end = read_dump(snaps[-1])[-1][1]
+    snaps, ids, peak, n_start, end, x_beam = end_state(outdir)
     t_end = float(end["time"])    # the end state's time (the history has every 10th step)
     yc = 0.5 * layer.box[1]
-    x_beam = X0 + SPEED * t_end
     tm, _ = track_metrics(end, ids, peak, dx, x_beam, yc)
     m = {"np": np_ranks, "dx": dx, "powder": kind, "seed": seed,
          "particles": int(layer.n_particles), "grains": int(layer.n_grains),
