@@ -308,6 +308,32 @@ def test_dt_picks_the_smallest_limit(lmp, limit):
     assert min(expect.values()) == expect[limit]
 
 
+def test_dt_reports_mach_and_compression(lmp):
+    """f_dt[9] and f_dt[10]: the liquid's largest |v|/c_s and |rho/rho0(T) - 1|, with
+    rho0(T) = rho0 [1 - beta (T - T_ref)]; solid particles (which do not move) do not
+    count, however fast or compressed."""
+    rho0, beta, T, Tref, c = 1000.0, 1e-4, 500.0, 300.0, 20.0
+    ref = rho0 * (1 - beta * (T - Tref))    # 980
+    mat = (f"law constant cp 4000 k 0.6 viscosity 0.01 sound_speed {c} beta {beta} "
+           f"T_ref {Tref}")
+    run_lines(lmp, block(4, boundary="s s s", rho=rho0))
+    run_lines(lmp, ["region low block INF INF INF INF INF 1.5 units lattice",
+                    "region one block -0.5 0.5 -0.5 0.5 2.5 3.5 units lattice",
+                    "set region low type 2", "group solid type 2", "group liquid type 1",
+                    f"fix hub all slm h 1.5e-4 temperature {T} "
+                    f"material 1 density {rho0} {mat} state liquid "
+                    f"material 2 density {rho0} {mat} state solid",
+                    "pair_style slm/flow", "pair_coeff * *",
+                    "set group liquid sph/rho 990", "set region one sph/rho 950",
+                    "set group solid sph/rho 1500",
+                    "velocity liquid set 0.6 0.8 0 units box",
+                    "velocity solid set 1.2 1.6 0 units box",
+                    "fix dt all slm/dt 1", "run 0"])
+    assert int(lmp.extract_fix("dt", 0, 1, 1)) == 1    # acoustic
+    assert abs(lmp.extract_fix("dt", 0, 1, 8) - 1.0 / c) <= 1e-14
+    assert abs(lmp.extract_fix("dt", 0, 1, 9) - (1 - 950 / ref)) <= 1e-14
+
+
 def test_dt_adapts_and_time_accumulates(lmp):
     """With a growing velocity the step shrinks; 'time' integrates the varying dt."""
     _liquid_block(lmp, 4)

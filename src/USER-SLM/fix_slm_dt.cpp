@@ -40,6 +40,7 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
   // up (see doc/fix_slm_dt.md); 0.25 is Morris et al.'s value
   const double def[NLIMIT] = {0.25, 0.125, 0.25, 0.125, 0.25, 0.25};
   for (int k = 0; k < NLIMIT; k++) coef[k] = def[k], limit[k] = 0.0;
+  for (int k = 0; k < NCHECK; k++) check[k] = 0.0;
 
   int iarg = 4;
   while (iarg < narg) {
@@ -67,7 +68,7 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
 
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 2 + NLIMIT;
+  size_vector = 2 + NLIMIT + NCHECK;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -115,6 +116,8 @@ void FixSLMDt::reset()
   // local minima of each limit (BIG = not active), then a global MIN
   double lmin[NLIMIT];
   for (int k = 0; k < NLIMIT; k++) lmin[k] = BIG;
+  // the weak-compressibility checks: Mach number and density deviation of the liquid
+  double lmax[NCHECK] = {0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit) || !hub->has_material(type[i])) continue;
     const SLM::Material &m = hub->material(type[i]);
@@ -130,12 +133,15 @@ void FixSLMDt::reset()
       lmin[CAPILLARY] = std::min(lmin[CAPILLARY], std::sqrt(rho[i] * h * h * h / (2.0 * M_PI * sigma)));
     const double vmax = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     if (vmax > 0.0) lmin[VELOCITY] = std::min(lmin[VELOCITY], h / vmax);
+    lmax[MACH] = std::max(lmax[MACH], vmax / m.sound);
+    lmax[COMPRESSION] = std::max(lmax[COMPRESSION], std::fabs(rho[i] / m.rho_ref(T) - 1.0));
     const double amax =
         std::sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / mass[type[i]];
     if (amax > 0.0) lmin[ACCELERATION] = std::min(lmin[ACCELERATION], std::sqrt(h / amax));
   }
   double gmin[NLIMIT];
   MPI_Allreduce(lmin, gmin, NLIMIT, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(lmax, check, NCHECK, MPI_DOUBLE, MPI_MAX, world);
 
   double dt = BIG;
   active = -1;
@@ -165,10 +171,12 @@ double FixSLMDt::compute_scalar()
   return update->dt;
 }
 
-// [dt, active limit (1 acoustic .. 6 acceleration, 0 none), the six limits (0: inactive)]
+// [dt, active limit (1 acoustic .. 6 acceleration, 0 none), the six limits (0: inactive),
+//  the liquid's largest Mach number and density deviation]
 double FixSLMDt::compute_vector(int n)
 {
   if (n == 0) return update->dt;
   if (n == 1) return active + 1;
-  return limit[n - 2];
+  if (n < 2 + NLIMIT) return limit[n - 2];
+  return check[n - 2 - NLIMIT];
 }

@@ -1,7 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
    USER-SLM: fix slm/dt, the adaptive time step of SPEC 2.7: the smallest
    of the acoustic, viscous, capillary, thermal, velocity and acceleration
-   limits, recomputed every N steps.
+   limits, recomputed every N steps, with the liquid's largest Mach number
+   and density deviation (the weakly compressible model's validity).
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_FIX_SLM_DT_H
@@ -14,6 +15,7 @@ namespace LAMMPS_NS {
 class FixSLMDt : public Fix {
  public:
   enum { ACOUSTIC = 0, VISCOUS, CAPILLARY, THERMAL, VELOCITY, ACCELERATION, NLIMIT };
+  enum { MACH = 0, COMPRESSION, NCHECK };
 
   FixSLMDt(class LAMMPS *, int, char **);
   int setmask() override;
@@ -27,6 +29,7 @@ class FixSLMDt : public Fix {
   class FixSLM *hub;
   double coef[NLIMIT];
   double limit[NLIMIT];    // last computed limits (0: not active)
+  double check[NCHECK];    // largest |v|/c_s and |rho/rho0(T) - 1| of the liquid
   int active;              // index of the smallest limit
   double dtmin, dtmax;
   void reset();

@@ -30,7 +30,7 @@ R_LASER, SPEED, X0 = 0.03e-3, 0.7, 0.0
 SNAPSHOTS_US = (200, 400, 700)
 HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
                 "laser_energy", "loss_energy", "kinetic", "residual", "length", "width",
-                "depth", "vmax", "vmax_bulk"]
+                "depth", "vmax", "vmax_bulk", "mach", "compression"]
 BIN = 10e-6    # width of the slices along the track in which the width is measured (m)
 
 
@@ -266,6 +266,10 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
          "wall_time_s": wall, "steps": int(th["Step"][-1]), "t_end_s": t_end,
          "Tmax_peak_K": float(hist["Tmax"].max()), "max_speed_m_s": float(hist["vmax"].max()),
          "max_melt_speed_m_s": float(hist["vmax_bulk"].max()),
+         "melt_speed_median_m_s": float(np.median(hist["vmax_bulk"])),
+         # the liquid's largest |rho/rho0(T) - 1| (fix slm/dt): median over time, peak
+         "compression_median": float(np.median(hist["compression"])),
+         "compression_max": float(hist["compression"].max()),
          "laser_energy_J": float(hist["laser_energy"][-1]),
          "loss_energy_J": float(hist["loss_energy"][-1]),
          "energy_residual_rel": float(abs(hist["residual"][-1]) / hist["laser_energy"][-1]),
