@@ -249,6 +249,8 @@ CASES.update({
                                    ["slm/surface", "threshold", "needs a value"]),
     "surface_delta_unknown": ([FLOWHUB], ["pair_style slm/surface delta flat"],
                               ["slm/surface", "delta", "'flat'", "plain or balanced"]),
+    "surface_drops_unknown": ([FLOWHUB], ["pair_style slm/surface drops keep"],
+                              ["slm/surface", "drops", "'keep'", "none or conserve"]),
     "surface_curvature_unknown": ([FLOWHUB], ["pair_style slm/surface curvature mean"],
                                   ["slm/surface", "curvature", "'mean'", "morris or tangent"]),
     "surface_normal_unknown": ([FLOWHUB], ["pair_style slm/surface normal exact"],

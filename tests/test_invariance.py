@@ -102,3 +102,41 @@ def test_state_migrates_with_atoms(tmp_path):
     assert np.max(np.abs(Ta - Tb) / Ta) <= 1e-10
     # every atom moved 0.1 m/s * 300 * 5e-5 s = 1.5e-3 m, more than the periodic box
     # (1.2e-3 m): all of them crossed the boundary between the two subdomains
+
+
+def sheet_deck(procs, newton):
+    """A steel sheet three particles thick, free on all sides, T rising along x:
+    the middle layer's grad C cancels, so its surface normal is undefined."""
+    return [f"newton {newton}", f"processors {procs}", "units si", "atom_style sph",
+            "boundary f f f", "atom_modify map array", "lattice sc 1e-4 origin 0.5 0.5 0.5",
+            "region box block -4 10 -4 10 -4 2", "create_box 1 box",
+            "region sheet block -3 9 -3 9 -3 0", "create_atoms 1 region sheet",
+            "mass 1 7.2e-9", "neighbor 1e-5 bin", "variable T0 atom 1500+2e5*x",
+            f"fix hub all slm h 1.5e-4 temperature v_T0 {STEEL}",
+            "pair_style slm/conduction surface image", "pair_coeff * *",
+            "timestep 5e-5", "run 20",
+            "write_dump all custom final.dump id x y z f_hub[2] modify sort id "
+            "format float %.17g"]
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("procs", ["* 1 1", "1 * 1"])
+def test_thin_sheet_ranks_and_newton(tmp_path, procs):
+    """The image conduction of a sheet three particles thick: the same temperatures
+    on 1 and 2 ranks (the cut through the sheet or beside it), newton on and off, to
+    1e-12. The middle layer has no surface plane; before it was given none, its
+    round-off gradient set a normal that depended on the ranks (0.1 K in one step)."""
+    def temps(name, np_, newton):
+        d = tmp_path / name
+        d.mkdir()
+        write_deck(d / "in.t", sheet_deck(procs, newton))
+        run_deck(d / "in.t", np=np_, cwd=d)
+        from lammps_slm.run import read_dump
+        _, fr = read_dump(d / "final.dump")[-1]
+        order = np.lexsort((fr["x"], fr["y"], fr["z"]))
+        return fr["f_hub[2]"][order]
+    ref = temps("np1_on", 1, "on")
+    assert np.ptp(ref) > 100.0
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        T = temps(f"np{np_}_{newton}", np_, newton)
+        assert np.max(np.abs(T - ref) / ref) <= 1e-12, (np_, newton)

@@ -139,6 +139,56 @@ def test_surface_ranks_and_newton(tmp_path):
         assert_same(ref, got, 1e-10)
 
 
+def drop_geometry(newton="on"):
+    """The cube on its slab and a free drop beside it, more than the support 2h from
+    both, which the cut between two ranks (processors * 1 1, at x = 11) splits."""
+    g = geometry(newton)
+    g[g.index("region box block -4 10 -4 10 -4 10")] = "region box block -4 26 -4 10 -4 12"
+    return g[:1] + ["processors * 1 1"] + g[1:] + [
+        "region drop sphere 11 3.6 7.5 2.2 units lattice", "create_atoms 2 region drop"]
+
+
+def free_drop_momentum(state):
+    """|sum v| / sum |v| of the free drop's horizontal velocities (gravity adds the
+    same vz to every particle): the particles beyond x = 7.2 and above z = 2.5 lattice
+    (the cube's liquid spreads along the slab's top)."""
+    up = (state["x"] > 7.2e-4) & (state["z"] > 2.5e-4)
+    v = np.c_[state["vx"][up], state["vy"][up]]
+    assert up.sum() > 40 and np.abs(v).sum() > 0
+    return np.linalg.norm(v.sum(0)) / np.linalg.norm(v, axis=1).sum()
+
+
+@pytest.mark.mpi
+def test_free_drop_conserves_momentum_ranks_and_newton(tmp_path):
+    """drops conserve: the surface forces on a free drop (a cut-out sphere relaxing
+    under capillary and Marangoni forces, sigma falling along x) sum to zero, so its
+    horizontal momentum stays zero to round-off (equal masses: |sum v| <= 1e-12
+    sum |v|), while the cube resting on the slab keeps its uncorrected forces. Without
+    it the CSF force propels the drop (|sum v| above 0.1 % of sum |v|). 1 and 2 ranks
+    (the cut runs through the drop), newton on/off: the same state to 1e-10 (the drop
+    over the slab without the cube)."""
+    styles = [l.replace("slm/surface", "slm/surface drops conserve") if l.startswith("pair_style")
+              else l for l in STYLES]
+    ref = run_case(tmp_path, "np1_on", drop_geometry("on") + styles + ["run 200"], 1)
+    assert free_drop_momentum(ref) <= 1e-12
+    free = run_case(tmp_path, "none", drop_geometry("on") + STYLES + ["run 200"], 1)
+    assert free_drop_momentum(free) > 1e-3
+    # the supported cube is not touched
+    low = (ref["x"] < 7.2e-4) | (ref["z"] < 2.5e-4)
+    for k in ("x", "y", "z", "vx", "vy", "vz"):
+        assert np.array_equal(ref[k][low], free[k][low]), k
+    # ranks and newton: the drop over the slab alone (with the cube, its contact line
+    # amplifies the round-off of a different summation order to 1e-8 within 200 steps,
+    # with or without this correction)
+    def alone(newton):
+        return [l for l in drop_geometry(newton) if l != "create_atoms 2 region cube"]
+    one = run_case(tmp_path, "alone", alone("on") + styles + ["run 200"], 1)
+    assert free_drop_momentum(one) <= 1e-12
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = run_case(tmp_path, f"np{np_}_{newton}", alone(newton) + styles + ["run 200"], np_)
+        assert_same(one, got, 1e-10)
+
+
 def assert_restart_exact(tmp_path, styles):
     """The liquid cube with these styles on 2 ranks: write_restart after 100 steps and
     100 more from the file give the state of 200 uninterrupted steps (1e-12 relative)."""

@@ -17,13 +17,15 @@
 #include "slm_surface.h"
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <cmath>
 #include <cstring>
 
 using namespace LAMMPS_NS;
 
 namespace {
-enum { STAGE_COLOUR = 0, STAGE_MOMENT, STAGE_SURFACE, STAGE_SPREAD };
+enum { STAGE_COLOUR = 0, STAGE_MOMENT, STAGE_SURFACE, STAGE_SPREAD, STAGE_DROPS };
 constexpr int NFWD = 5;    // n (3), the surface flag and |grad C| (the curvature's normal: 3)
 
 // a liquid surface particle: a reliable normal of the liquid's surface, and one that
@@ -36,7 +38,8 @@ inline bool liquid_surface(const double *s)
 
 PairSLMSurface::PairSLMSurface(LAMMPS *lmp) :
     PairSLM(lmp, "slm/surface"), threshold(0.95), balanced(1), corrected(1),
-    tangent(1), normal_corrected(1), max_turn(0.0), ca(nullptr), sb(nullptr), sd(nullptr), nmax(0), stage(STAGE_COLOUR)
+    tangent(1), normal_corrected(1), max_turn(0.0), drops(0), ca(nullptr), sb(nullptr),
+    sd(nullptr), nmax(0), stage(STAGE_COLOUR)
 {
   comm_forward = NFWD;
   comm_reverse = std::max<int>(std::max<int>(NSB, CA_KX - CA_MXX), NSD - SD_AW);
@@ -52,7 +55,7 @@ PairSLMSurface::~PairSLMSurface()
 /* ----------------------------------------------------------------------
    pair_style slm/surface [threshold C] [delta balanced|plain]
                           [curvature tangent|morris] [gradient corrected|plain|surface]
-                          [normal corrected|plain] [normal_turn DEG]
+                          [normal corrected|plain] [normal_turn DEG] [drops none|conserve]
 ------------------------------------------------------------------------- */
 
 void PairSLMSurface::settings(int narg, char **arg)
@@ -64,6 +67,7 @@ void PairSLMSurface::settings(int narg, char **arg)
   tangent = 1;
   normal_corrected = 1;
   max_turn = 1.0 * M_PI / 180.0;
+  drops = 0;
   int iarg = 0;
   while (iarg < narg) {
     const std::string kw = arg[iarg];
@@ -83,6 +87,8 @@ void PairSLMSurface::settings(int narg, char **arg)
       if (!(deg >= 0.0 && deg <= 90.0))
         error->all(FLERR, "{}: keyword normal_turn value {} must be in [0,90] degrees", ctx, v);
       max_turn = deg * M_PI / 180.0;
+    } else if (kw == "drops") {
+      drops = SLM::choice(lmp, ctx, kw, v, {"none", "conserve"});
     } else if (kw == "gradient") {
       corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected", "surface"});
     } else {
@@ -272,8 +278,10 @@ SLM_HOT void PairSLMSurface::evaluate()
     const bool surf = material && c[CA_C] < threshold;
     s[FixSLM::COL_C] = c[CA_C];
     s[FixSLM::COL_SURF] = surf ? 1.0 : 0.0;
-    // a lone particle has no gradient and so no normal (and no force)
-    const double ig = g > 0.0 ? 1.0 / g : 0.0;
+    // a lone particle has no gradient and so no normal (and no force); nor has one
+    // whose grad C cancels to round-off (the middle of a sheet three particles thick),
+    // which would otherwise point where the summation order, hence the ranks, say
+    const double ig = g * hub->h > 1e-6 ? 1.0 / g : 0.0;
     s[FixSLM::COL_NX] = c[CA_GX] * ig;
     s[FixSLM::COL_NY] = c[CA_GY] * ig;
     s[FixSLM::COL_NZ] = c[CA_GZ] * ig;
@@ -441,6 +449,7 @@ SLM_HOT void PairSLMSurface::evaluate()
   // --- the force on owned liquid particles: flagged ones (plain), or all with a
   // flagged neighbour (balanced)
   double **f = atom->f;
+  if (drops) fsurf.assign(3 * (size_t) nlocal, 0.0);
   for (int i = 0; i < nlocal; i++) {
     double *s = state[i];
     const double *e = sd[i];
@@ -468,6 +477,133 @@ SLM_HOT void PairSLMSurface::evaluate()
     const double scale = vol(i) * delta;
     const double *n = s + FixSLM::COL_NX;
     for (int d = 0; d < 3; d++) f[i][d] += scale * (sk * n[d] + gs[d]);
+    if (drops)
+      for (int d = 0; d < 3; d++) fsurf[3 * i + d] = scale * (sk * n[d] + gs[d]);
+  }
+  if (drops) conserve_drops();
+}
+
+/* ----------------------------------------------------------------------
+   drops conserve: on a closed surface the surface forces sum to zero, but the
+   CSF force, with its particle-by-particle errors of curvature and grad sigma,
+   does not: a free drop of a few particles propels itself (a resting 63-particle
+   drop reaches 0.25 m/s in 0.1 ms, drops thrown off a powder track accelerate at
+   1e5 m/s^2).  The bodies are the connected sets of material particles (pairs
+   within the kernel's support); a body that holds a solid particle rests on it,
+   which takes the net force.  Every free body (liquid only) loses the mean of its
+   surface forces: f_i -= m_i sum F / sum m, a uniform acceleration that leaves its
+   shape and internal flow alone.  Bodies: union-find over the local pairs, then
+   labels (the smallest tag; 0 for solid) exchanged with the ghosts' owners until no
+   label changes.  The sums run in tag order over all ranks' free particles, so they
+   do not depend on the decomposition.
+------------------------------------------------------------------------- */
+
+void PairSLMSurface::conserve_drops()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const double *tk = hub->tk[0];
+  double **state = hub->state;
+  const tagint *tag = atom->tag;
+  const double *xx = atom->x[0];
+  auto vol = [tk](int i) { return tk[FixSLM::NTK * i + FixSLM::TK_VOL]; };
+  auto solid = [&](int i) { return state[i][FixSLM::COL_PHASE] < 0.5; };
+  root.resize(nall);
+  for (int i = 0; i < nall; i++) root[i] = i;
+  auto find = [&](int i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  const double cut2 = hub->kernel.support() * hub->kernel.support();
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    if (vol(i) == 0.0) continue;
+    const bool si = solid(i);
+    const int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if ((si && solid(j)) || vol(j) == 0.0) continue;
+      const double dx = xx[3 * i] - xx[3 * j], dy = xx[3 * i + 1] - xx[3 * j + 1],
+                   dz = xx[3 * i + 2] - xx[3 * j + 2];
+      if (dx * dx + dy * dy + dz * dz >= cut2) continue;
+      const int a = find(i), b = find(j);
+      if (a != b) root[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  // the label of each local body: the smallest of its atoms' (tag; 0 if solid)
+  std::vector<double> body(nall, std::numeric_limits<double>::max());
+  for (int i = 0; i < nall; i++) {
+    const double l = (vol(i) == 0.0 || solid(i)) ? 0.0 : static_cast<double>(tag[i]);
+    double &b = body[find(i)];
+    b = std::min(b, l);
+  }
+  // exchange with the owners of the ghosts until no body's label changes
+  dlab.resize(nall);
+  drecv.resize(nall);
+  stage = STAGE_DROPS;
+  for (int changed = 1; changed;) {
+    int local = 0;
+    for (int i = 0; i < nall; i++) dlab[i] = body[find(i)];
+    for (int i = 0; i < nall; i++) drecv[i] = dlab[i];
+    // ghosts learn their owners' labels; owners the ghosts' (min). Without newton
+    // every pair with a ghost is also held by the ghost's owner: forward suffices
+    comm->forward_comm(this);
+    if (force->newton_pair) comm->reverse_comm(this);
+    for (int i = 0; i < nall; i++) {
+      double &b = body[find(i)];
+      if (drecv[i] < b) b = drecv[i], local = 1;
+    }
+    MPI_Allreduce(&local, &changed, 1, MPI_INT, MPI_MAX, world);
+  }
+
+  // the free particles (owned, in a body without solid): label, tag, mass, F
+  const double *mass = atom->mass;
+  const int *type = atom->type;
+  std::vector<double> mine;
+  for (int i = 0; i < nlocal; i++) {
+    const double l = body[find(i)];
+    if (l == 0.0 || vol(i) == 0.0) continue;
+    mine.insert(mine.end(), {l, static_cast<double>(tag[i]), mass[type[i]], fsurf[3 * i],
+                             fsurf[3 * i + 1], fsurf[3 * i + 2]});
+  }
+  int nme = static_cast<int>(mine.size()), nprocs = comm->nprocs;
+  std::vector<int> counts(nprocs), displs(nprocs, 0);
+  MPI_Allgather(&nme, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  for (int p = 1; p < nprocs; p++) displs[p] = displs[p - 1] + counts[p - 1];
+  const int ntot = displs[nprocs - 1] + counts[nprocs - 1];
+  if (ntot == 0) return;
+  std::vector<double> all(ntot);
+  MPI_Allgatherv(mine.data(), nme, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, world);
+  const int n = ntot / 6;
+  std::vector<int> order(n);
+  for (int k = 0; k < n; k++) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return all[6 * a] < all[6 * b] || (all[6 * a] == all[6 * b] && all[6 * a + 1] < all[6 * b + 1]);
+  });
+  // per body (label): the mean acceleration of its surface forces
+  std::vector<std::pair<double, std::array<double, 3>>> mean;
+  for (int k = 0; k < n;) {
+    const double l = all[6 * order[k]];
+    double m = 0.0, F[3] = {0.0, 0.0, 0.0};
+    for (; k < n && all[6 * order[k]] == l; k++) {
+      const double *e = &all[6 * order[k]];
+      m += e[2];
+      for (int d = 0; d < 3; d++) F[d] += e[3 + d];
+    }
+    mean.push_back({l, {F[0] / m, F[1] / m, F[2] / m}});
+  }
+  double **f = atom->f;
+  for (int i = 0; i < nlocal; i++) {
+    const double l = body[find(i)];
+    if (l == 0.0 || vol(i) == 0.0) continue;
+    const auto it = std::lower_bound(mean.begin(), mean.end(), l,
+                                     [](const auto &e, double v) { return e.first < v; });
+    for (int d = 0; d < 3; d++) f[i][d] -= mass[type[i]] * it->second[d];
   }
 }
 
@@ -476,6 +612,10 @@ SLM_HOT void PairSLMSurface::evaluate()
 int PairSLMSurface::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
+  if (stage == STAGE_DROPS) {
+    for (int i = first; i < first + n; i++) buf[m++] = dlab[i];
+    return m;
+  }
   if (stage == STAGE_SPREAD) {
     for (int i = first; i < first + n; i++)
       for (int k = SD_AW; k < NSD; k++) buf[m++] = sd[i][k];
@@ -495,6 +635,13 @@ int PairSLMSurface::pack_reverse_comm(int n, int first, double *buf)
 void PairSLMSurface::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
+  if (stage == STAGE_DROPS) {
+    for (int i = 0; i < n; i++) {
+      double &r = drecv[list[i]];
+      r = std::min(r, buf[m++]);
+    }
+    return;
+  }
   if (stage == STAGE_SPREAD) {
     for (int i = 0; i < n; i++)
       for (int k = SD_AW; k < NSD; k++) sd[list[i]][k] += buf[m++];
@@ -516,6 +663,10 @@ int PairSLMSurface::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
   double **state = hub->state;
   int m = 0;
+  if (stage == STAGE_DROPS) {
+    for (int i = 0; i < n; i++) buf[m++] = dlab[list[i]];
+    return m;
+  }
   if (stage == STAGE_SPREAD) {
     for (int i = 0; i < n; i++)
       for (int k = SD_K; k < SD_AW; k++) buf[m++] = sd[list[i]][k];
@@ -541,6 +692,10 @@ void PairSLMSurface::unpack_forward_comm(int n, int first, double *buf)
 {
   double **state = hub->state;
   int m = 0;
+  if (stage == STAGE_DROPS) {
+    for (int i = first; i < first + n; i++) drecv[i] = std::min(drecv[i], buf[m++]);
+    return;
+  }
   if (stage == STAGE_SPREAD) {
     for (int i = first; i < first + n; i++)
       for (int k = SD_K; k < SD_AW; k++) sd[i][k] = buf[m++];

@@ -47,7 +47,14 @@ class PairSLMSurface : public PairSLM {
   int tangent;               // curvature: tangential moment, moved to the surface (else Morris)
   int normal_corrected;      // curvature of the normal along M^-1 grad C (else grad C)
   double max_turn;           // largest turn of the corrected normal from grad C (rad)
+  int drops;                 // make the surface forces on every free drop sum to zero
   double **ca, **sb, **sd;
+  // drops conserve: the surface force of each owned atom, the bodies of liquid
+  // (union-find roots of owned + ghost atoms), their labels (the smallest tag of a
+  // body, 0 if a solid particle supports it) and the labels received by comm
+  std::vector<double> fsurf;
+  std::vector<int> root;
+  std::vector<double> dlab, drecv;
   std::vector<char> lsf;    // liquid surface flag of owned + ghost atoms (passes 1b-3)
   std::vector<int> spairs;  // i, j of the pairs surface_pairs() runs over
   int pairs_kept = 0;       // spairs holds this evaluation's pairs
@@ -57,6 +64,7 @@ class PairSLMSurface : public PairSLM {
   // dx, dy, dz, rsq)
   template <class F> SLM_INLINE void surface_pairs(const char *ls, bool coincident, F &&f);
   void evaluate();    // the passes of compute()
+  void conserve_drops();    // drops conserve: remove the mean surface force of free drops
 };
 
 }    // namespace LAMMPS_NS
