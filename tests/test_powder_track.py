@@ -193,3 +193,52 @@ def test_verify_var_bad_input(argv, message, capsys):
     from lammps_slm import cli
     assert cli.main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def test_drop_stats_of_a_constructed_snapshot():
+    """A solid slab with a liquid pool on it (compressed 1 %) and a detached drop of
+    8 particles (compressed 10 %, moving at 5 m/s) 5 dx above: one drop, its 8
+    particles, their compression and speed; the pool's."""
+    dx = 5e-6
+    g = np.arange(10) * dx
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    slab = [np.c_[X.ravel(), Y.ravel(), np.full(X.size, z)] for z in (-2 * dx, -dx)]
+    pool = np.c_[X.ravel(), Y.ravel(), np.zeros(X.size)]
+    cube = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)]) * dx
+    drop = cube + np.array([4 * dx, 4 * dx, 5 * dx])
+    pts = np.vstack(slab + [pool, drop])
+    n_s, n_p, n_d = 2 * X.size, X.size, len(drop)
+    T = np.full(len(pts), 2000.0)
+    ref = 8020 * (1 - 1.06e-5 * (2000 - 298))
+    rho = np.r_[np.full(n_s, ref), np.full(n_p, 1.01 * ref), np.full(n_d, 1.1 * ref)]
+    fl = np.r_[np.zeros(n_s), np.ones(n_p + n_d)]
+    vx = np.r_[np.zeros(n_s + n_p), np.full(n_d, 3.0)]
+    vz = np.r_[np.zeros(n_s + n_p), np.full(n_d, 4.0)]
+    frame = {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2], "c_rho": rho, "f_hub[2]": T,
+             "f_hub[3]": fl, "vx": vx, "vy": np.zeros(len(pts)), "vz": vz}
+    s = powder_track.drop_stats(frame, dx)
+    assert s["drops"] == 1 and s["drop_particles"] == n_d and s["pool_particles"] == n_p
+    assert abs(s["drop_compression_median"] - 0.1) < 1e-12
+    assert abs(s["drop_speed_max"] - 5.0) < 1e-12
+    assert abs(s["pool_compression_max"] - 0.01) < 1e-12 and s["pool_speed_max"] == 0.0
+
+
+def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):
+    """bench/powder_drops.py --fast: a dump_modify thresh dump whose first frame holds
+    no atom, then a free pair of particles with opposite forces plus gravity: one
+    cluster of 2 at 5 m/s whose net acceleration is g."""
+    import subprocess
+    import sys
+    dx = 5e-6
+    m = 8020 * dx ** 3
+    cols = "id type x y z vx vy vz fx fy fz f_hub[2] f_hub[3] f_hub[6] c_rho"
+    head = ("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS pp pp pp\n"
+            "0 1\n0 1\n0 1\nITEM: ATOMS " + cols + "\n")
+    rows = [f"1 1 0 0 0 3 0 4 {1e-3} 0 {-9.81 * m - 2e-3} 2000 1 0.9 8020",
+            f"2 1 {dx} 0 0 3 0 4 {-1e-3} 0 {-9.81 * m + 2e-3} 2000 1 0.9 8020"]
+    (tmp_path / "f.dump").write_text(head.format(0, 0) + head.format(10, 2) + "\n".join(rows) + "\n")
+    script = Path(__file__).resolve().parents[1] / "bench" / "powder_drops.py"
+    r = subprocess.run([sys.executable, str(script), "--dx", str(dx), "--fast",
+                        str(tmp_path / "f.dump"), "--every", "1"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.splitlines() == ["step 10 fast 2: v 5.0 n 2 |a| 9.81e+00 C 0.90"]

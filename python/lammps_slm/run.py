@@ -105,7 +105,9 @@ def read_dump(path):
             for _ in range(4):
                 f.readline()
             cols = f.readline().split()[2:]
-            data = np.loadtxt([f.readline() for _ in range(n)], ndmin=2)
+            # (a dump_modify thresh frame may hold no atoms)
+            data = (np.loadtxt([f.readline() for _ in range(n)], ndmin=2) if n
+                    else np.zeros((0, len(cols))))
             frame = {c: data[:, k] for k, c in enumerate(cols)}
             if time is not None:
                 frame["time"] = time

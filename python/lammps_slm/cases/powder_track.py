@@ -20,7 +20,9 @@ DECK = EXAMPLES / "powder_track" / "in.powder_track"
 # 17-25 um powder needs dx <= 8.5 um, half its smallest grain)
 GEOMETRY = {"box": (0.5e-3, 0.16e-3), "layer": 30e-6, "substrate": 40e-6}
 POWDERS = {"uniform": 25e-6, "range": (17e-6, 25e-6)}
-RESOLUTIONS = {"ci": {"dx": 10e-6, "powder": "uniform"},
+# the CI variant keeps c_s = 20 m/s: at dx = 10 um c_s = 60 m/s changed neither the
+# substrate's melt nor the melt speed (doc/verification.md) and takes three times the steps
+RESOLUTIONS = {"ci": {"dx": 10e-6, "powder": "uniform", "cs": 20},
                "ci_range": {"dx": 8e-6, "powder": "range"},
                "medium": {"dx": 5e-6, "powder": "uniform"},
                "medium_range": {"dx": 5e-6, "powder": "range"},
@@ -161,6 +163,41 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     }, {"widths": widths, "edges": edges}
 
 
+def _clusters(points, dx):
+    """Connected clusters of points closer than 1.5 dx: (number, label per point)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+    pairs = cKDTree(points).query_pairs(1.5 * dx, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])),
+                       shape=(len(points), len(points)))
+    return connected_components(graph, directed=False)
+
+
+def drop_stats(frame, dx, rho0=8020.0, beta=1.06e-5, t_ref=298.0):
+    """The liquid of a snapshot (write_dump of the deck: c_rho, f_hub[2] = T,
+    f_hub[3] = f_L), split into the pool (clusters of particles closer than 1.5 dx
+    that hold a solid particle) and detached drops (liquid-only clusters): their count
+    and size, speeds and compression rho/rho0(T) - 1, rho0(T) = rho0 [1 - beta (T - T_ref)]
+    as in the deck's equation of state."""
+    x = np.c_[frame["x"], frame["y"], frame["z"]]
+    liquid = frame["f_hub[3]"] > 0.5
+    _, lab = _clusters(x, dx)
+    drop = liquid & ~np.isin(lab, np.unique(lab[~liquid]))
+    pool = liquid & ~drop
+    comp = frame["c_rho"] / (rho0 * (1.0 - beta * (frame["f_hub[2]"] - t_ref))) - 1.0
+    speed = np.sqrt(frame["vx"] ** 2 + frame["vy"] ** 2 + frame["vz"] ** 2)
+    out = {"drops": int(np.unique(lab[drop]).size), "drop_particles": int(drop.sum()),
+           "pool_particles": int(pool.sum())}
+    for name, sel in (("drop", drop), ("pool", pool)):
+        some = sel.any()
+        for q, f in (("median", np.median), ("p90", lambda a: np.percentile(a, 90)),
+                     ("max", np.max)):
+            out[f"{name}_compression_{q}"] = float(f(comp[sel])) if some else None
+            out[f"{name}_speed_{q}"] = float(f(speed[sel])) if some else None
+    return out
+
+
 def extent_parts(end, ids, peak, dx, x_beam, x0=X0, r_laser=R_LASER, bin_width=BIN, layers=4):
     """Where the substrate melt extent of track_metrics comes from (means over its slices,
     in m; stray per slice). ``core``: the extent of the largest connected cluster of
@@ -170,9 +207,6 @@ def extent_parts(end, ids, peak, dx, x_beam, x0=X0, r_laser=R_LASER, bin_width=B
     percentiles of y, + dx; ``raised``: the extent of those now above the substrate's top
     face z = 0 (pushed up by the melt); ``layer_k``: of those in the end state's depth
     layer -(k+1) dx <= z < -k dx. ``clusters``: the number of connected clusters."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
     x, y, z, typ = _by_id(end, ids)
     lo, hi, edges = _slices(x0, r_laser, x_beam, bin_width)
     ms = (peak > 0.5) & (typ != 2) & (x >= lo) & (x < hi)
@@ -180,10 +214,7 @@ def extent_parts(end, ids, peak, dx, x_beam, x0=X0, r_laser=R_LASER, bin_width=B
     core = np.zeros(len(x), bool)
     ncl = 0
     if idx.size:
-        pairs = cKDTree(np.c_[x[idx], y[idx], z[idx]]).query_pairs(1.5 * dx, output_type="ndarray")
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])),
-                           shape=(idx.size, idx.size))
-        ncl, lab = connected_components(graph, directed=False)
+        ncl, lab = _clusters(np.c_[x[idx], y[idx], z[idx]], dx)
         core[idx[lab == np.bincount(lab).argmax()]] = True
     ext = lambda m: _extent(y, m, dx)
     keys = ["core", "stray", "q", "raised"] + [f"layer_{k}" for k in range(layers)]
