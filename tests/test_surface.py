@@ -165,8 +165,7 @@ def test_free_drop_conserves_momentum_ranks_and_newton(tmp_path):
     horizontal momentum stays zero to round-off (equal masses: |sum v| <= 1e-12
     sum |v|), while the cube resting on the slab keeps its uncorrected forces. Without
     it the CSF force propels the drop (|sum v| above 0.1 % of sum |v|). 1 and 2 ranks
-    (the cut runs through the drop), newton on/off: the same state to 1e-10 (the drop
-    over the slab without the cube)."""
+    (the cut runs through the drop), newton on/off: the same state to 1e-10."""
     styles = [l.replace("slm/surface", "slm/surface drops conserve") if l.startswith("pair_style")
               else l for l in STYLES]
     ref = run_case(tmp_path, "np1_on", drop_geometry("on") + styles + ["run 200"], 1)
@@ -177,16 +176,10 @@ def test_free_drop_conserves_momentum_ranks_and_newton(tmp_path):
     low = (ref["x"] < 7.2e-4) | (ref["z"] < 2.5e-4)
     for k in ("x", "y", "z", "vx", "vy", "vz"):
         assert np.array_equal(ref[k][low], free[k][low]), k
-    # ranks and newton: the drop over the slab alone (with the cube, its contact line
-    # amplifies the round-off of a different summation order to 1e-8 within 200 steps,
-    # with or without this correction)
-    def alone(newton):
-        return [l for l in drop_geometry(newton) if l != "create_atoms 2 region cube"]
-    one = run_case(tmp_path, "alone", alone("on") + styles + ["run 200"], 1)
-    assert free_drop_momentum(one) <= 1e-12
     for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
-        got = run_case(tmp_path, f"np{np_}_{newton}", alone(newton) + styles + ["run 200"], np_)
-        assert_same(one, got, 1e-10)
+        got = run_case(tmp_path, f"np{np_}_{newton}", drop_geometry(newton) + styles + ["run 200"],
+                       np_)
+        assert_same(ref, got, 1e-10)
 
 
 def assert_restart_exact(tmp_path, styles):
