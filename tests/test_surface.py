@@ -182,13 +182,13 @@ def test_free_drop_conserves_momentum_ranks_and_newton(tmp_path):
         assert_same(ref, got, 1e-10)
 
 
-def assert_restart_exact(tmp_path, styles):
+def assert_restart_exact(tmp_path, styles, geo=geometry):
     """The liquid cube with these styles on 2 ranks: write_restart after 100 steps and
     100 more from the file give the state of 200 uninterrupted steps (1e-12 relative)."""
-    straight = run_case(tmp_path, "straight", geometry() + styles + ["run 200"], 2, by_site=False)
+    straight = run_case(tmp_path, "straight", geo() + styles + ["run 200"], 2, by_site=False)
     d = tmp_path / "two"
     d.mkdir()
-    write_deck(d / "in.a", geometry() + styles + ["run 100", "write_restart half.rst"])
+    write_deck(d / "in.a", geo() + styles + ["run 100", "write_restart half.rst"])
     run_deck(d / "in.a", np=2, cwd=d, log="log.a")
     write_deck(d / "in.b", ["read_restart half.rst", "neighbor 1e-5 bin"] + styles +
                ["run 100", "write_dump all custom final.dump id x y z vx vy vz f_hub[2] "
@@ -201,6 +201,15 @@ def assert_restart_exact(tmp_path, styles):
 @pytest.mark.mpi
 def test_surface_restart_continues_exactly(tmp_path):
     assert_restart_exact(tmp_path, STYLES)
+
+
+@pytest.mark.mpi
+def test_free_drop_restart_continues_exactly(tmp_path):
+    """drops conserve keeps no state between steps: the cube and the free drop continue
+    from a restart file exactly."""
+    styles = [l.replace("slm/surface", "slm/surface drops conserve") if l.startswith("pair_style")
+              else l for l in STYLES]
+    assert_restart_exact(tmp_path, styles, drop_geometry)
 
 
 def test_surface_columns_from_python(lmp):
