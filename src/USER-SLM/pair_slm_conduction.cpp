@@ -134,10 +134,7 @@ void PairSLMConduction::compute(int eflag, int vflag)
     if (c[R_V] == 0.0 || ctab[t].size() < 3) continue;
     if (!(c[R_C] < ctab[t][2])) continue;
     const double g = std::sqrt(c[R_GX] * c[R_GX] + c[R_GY] * c[R_GY] + c[R_GZ] * c[R_GZ]);
-    // a lone particle, or one whose grad C cancels (the middle layer of a sheet three
-    // particles thick): no surface plane.  A gradient at round-off level would give
-    // it a normal in a direction set by the summation order, hence by the ranks.
-    if (!(g * hub->h > 1e-6)) continue;
+    if (!SLM::has_normal(g, hub->h)) continue;    // no surface plane
     s[SG_S] = SLM::depth_from_colour(ctab[t], dxt[t], c[R_C]);
     // grad C points into the material: the outward normal is its opposite
     s[SG_NX] = -c[R_GX] / g;

@@ -278,10 +278,8 @@ SLM_HOT void PairSLMSurface::evaluate()
     const bool surf = material && c[CA_C] < threshold;
     s[FixSLM::COL_C] = c[CA_C];
     s[FixSLM::COL_SURF] = surf ? 1.0 : 0.0;
-    // a lone particle has no gradient and so no normal (and no force); nor has one
-    // whose grad C cancels to round-off (the middle of a sheet three particles thick),
-    // which would otherwise point where the summation order, hence the ranks, say
-    const double ig = g * hub->h > 1e-6 ? 1.0 / g : 0.0;
+    // no normal, and so no force, where grad C does not define one
+    const double ig = SLM::has_normal(g, hub->h) ? 1.0 / g : 0.0;
     s[FixSLM::COL_NX] = c[CA_GX] * ig;
     s[FixSLM::COL_NY] = c[CA_GY] * ig;
     s[FixSLM::COL_NZ] = c[CA_GZ] * ig;
@@ -535,7 +533,8 @@ void PairSLMSurface::conserve_drops()
     }
   }
   // the label of each local body: the smallest of its atoms' (tag; 0 if solid)
-  std::vector<double> body(nall, std::numeric_limits<double>::max());
+  std::vector<double> &body = dbody;
+  body.assign(nall, std::numeric_limits<double>::max());
   for (int i = 0; i < nall; i++) {
     const double l = (vol(i) == 0.0 || solid(i)) ? 0.0 : static_cast<double>(tag[i]);
     double &b = body[find(i)];

@@ -54,7 +54,7 @@ class PairSLMSurface : public PairSLM {
   // body, 0 if a solid particle supports it) and the labels received by comm
   std::vector<double> fsurf;
   std::vector<int> root;
-  std::vector<double> dlab, drecv;
+  std::vector<double> dbody, dlab, drecv;
   std::vector<char> lsf;    // liquid surface flag of owned + ghost atoms (passes 1b-3)
   std::vector<int> spairs;  // i, j of the pairs surface_pairs() runs over
   int pairs_kept = 0;       // spairs holds this evaluation's pairs

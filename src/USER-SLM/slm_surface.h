@@ -55,6 +55,14 @@ inline std::vector<double> flat_colours(const CubicSpline &k, double dx, int dim
   return c;
 }
 
+// does |grad C| = g define a surface normal?  Not for a lone particle (g = 0), nor
+// where grad C cancels to round-off (the middle layer of a sheet three particles
+// thick): that vector points where the summation order, hence the ranks, say
+inline bool has_normal(double g, double h)
+{
+  return g * h > 1e-6;
+}
+
 // depth below the free surface of a particle of colour C, by linear interpolation
 // in the flat-surface colours (dx/2 at or below the top layer's colour)
 inline double depth_from_colour(const std::vector<double> &c, double dx, double C)
