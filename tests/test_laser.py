@@ -171,6 +171,42 @@ def test_laser_restart_continues_exactly(tmp_path, np_):
 
 
 @pytest.mark.mpi
+def test_spot_melting_deck_continues_from_a_restart(tmp_path):
+    """The spot-melting deck continued from a restart file its run wrote at step 80
+    (`restartevery`, while fix slm/dt changes dt) ends where the uninterrupted run
+    ends, on 2 ranks: the appended history rows are the same rows (time to 1e-15, the
+    rest to 1e-9 of each column's scale, the
+    energy residual's that of the deposited energy), the end state the same to round-off. The
+    block melts (dx = 50 um, to 0.5 ms). Without the clock in fix slm's restart
+    record the continued run's time fell 78 steps behind (LAMMPS's Integrate::init
+    drops the steps since the last change of dt)."""
+    deck = REPO / "examples" / "spot_melting" / "in.spot_melting"
+    base = {"dx": 50e-6, "tend": 0.5e-3}
+    run_deck(deck, dict(base, restartevery=40), np=2, cwd=tmp_path / "a")
+    (tmp_path / "b").mkdir()
+    # the files alternate: .a at steps 40 and 120, .b at step 80
+    (tmp_path / "b" / "r80").write_bytes((tmp_path / "a" / "spot.dump.restart.b").read_bytes())
+    run_deck(deck, dict(base, restart="r80"), np=2, cwd=tmp_path / "b")
+    ha = np.loadtxt(tmp_path / "a" / "spot.dump.hist")
+    hb = np.loadtxt(tmp_path / "b" / "spot.dump.hist")
+    assert 5 <= len(hb) < len(ha)
+    tail = ha[-len(hb):]
+    assert np.allclose(hb[:, 0], tail[:, 0], rtol=1e-15, atol=0)
+    scale = np.abs(ha).max(axis=0) + 1e-300
+    scale[9] = scale[6]    # the energy residual: round-off of the deposited energy
+    assert np.all(np.abs(hb - tail) <= 1e-9 * scale)
+    assert ha[-1, 2] > 0    # liquid mass: the continued part melts and flows
+    ea = read_dump(tmp_path / "a" / "spot.dump.end")[-1][1]
+    eb = read_dump(tmp_path / "b" / "spot.dump.end")[-1][1]
+    assert np.array_equal(ea["id"], eb["id"])
+    for c in ("x", "y", "z"):
+        assert np.max(np.abs(ea[c] - eb[c])) <= 1e-12 * 1.2e-3
+    for c in ("vx", "vy", "vz"):
+        assert np.max(np.abs(ea[c] - eb[c])) <= 1e-9 * (np.max(np.abs(ea[c])) + 1e-30)
+    assert np.max(np.abs(ea["f_hub[3]"] - eb["f_hub[3]"])) <= 1e-10 * np.max(ea["f_hub[3]"])
+
+
+@pytest.mark.mpi
 @pytest.mark.verification
 def test_spot_melting_short(tmp_path):
     """SPEC 3.3 at dx = 25 um on 2 ranks, the first 1.2 ms of the pulse (the full

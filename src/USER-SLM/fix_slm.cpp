@@ -480,15 +480,32 @@ void FixSLM::post_run()
   e_last = total_enthalpy();
 }
 
+/* ----------------------------------------------------------------------
+   the record also keeps the clock: a restart written during a run (the
+   restart command) carries LAMMPS's atime and atimestep as of the last change
+   of dt, and the next run's Integrate::init sets atimestep to the current step
+   without adding the steps between, so the time would fall back by that many
+   steps (every step with fix slm/dt, which changes dt).  The elapsed time is
+   restored if the fix is re-specified before any step is run.
+------------------------------------------------------------------------- */
+
 void FixSLM::write_restart(FILE *fp)
 {
-  SLM::write_doubles(lmp, fp, &e_ref, 1);
+  const double rec[3] = {e_ref,
+                         update->atime + (update->ntimestep - update->atimestep) * update->dt,
+                         static_cast<double>(update->ntimestep)};
+  SLM::write_doubles(lmp, fp, rec, 3);
 }
 
 void FixSLM::restart(char *buf)
 {
-  e_ref = reinterpret_cast<double *>(buf)[0];
+  const double *rec = reinterpret_cast<double *>(buf);
+  e_ref = rec[0];
   e_last = NaN;
+  if (static_cast<bigint>(rec[2]) == update->ntimestep) {
+    update->atime = rec[1];
+    update->atimestep = update->ntimestep;
+  }
 }
 
 /* ---------------------------------------------------------------------- */
