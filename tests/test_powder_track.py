@@ -180,6 +180,63 @@ def test_powder_track_coarse(tmp_path, resolution):
         assert Path(res["files"][f"field_{us}us"]).stat().st_size > 10_000
 
 
+def test_read_history_supersedes_a_killed_runs_rows(tmp_path):
+    """Rows at 0-4 of a run killed after its restart at t = 2, then the continuation's
+    rows at 2-5 (and a second continuation from t = 4): the continuations' rows replace
+    the killed runs' from their restart times on."""
+    from lammps_slm.run import latest_restart, read_history
+    rows = [(t, 10 * t) for t in (0, 1, 2, 3, 4)] + [(t, 10 * t + 1) for t in (2, 3, 4, 5)] \
+        + [(t, 10 * t + 2) for t in (4, 5, 6)]
+    p = tmp_path / "h.hist"
+    p.write_text("# time value\n" + "".join(f"{t} {v}\n" for t, v in rows) + "# time value\n")
+    h = read_history(p)
+    assert h[:, 0].tolist() == [0, 1, 2, 3, 4, 5, 6]
+    assert h[:, 1].tolist() == [0, 10, 21, 31, 42, 52, 62]
+    with pytest.raises(FileNotFoundError, match="restart=latest"):
+        latest_restart(tmp_path, "x", {"restart": "latest"})
+    assert latest_restart(tmp_path, "x", {"dx": 1}) == {"dx": 1}
+
+
+@pytest.mark.mpi
+def test_powder_track_continues_from_a_killed_run(tmp_path):
+    """A long run in pieces: the CI variant to 40 us on 2 ranks with restart files every
+    60 steps (.a at step 60, .b at 120), its whole output copied as if it had been
+    killed after the end, and continued with restart=latest (the newer, .b). The
+    continuation's appended history supersedes the rows after step 120, so the
+    history read back, the 40 us snapshot and the metrics are the uninterrupted run's
+    to round-off; the continuation runs only the steps after 120."""
+    import os
+    import shutil
+    from lammps_slm import powder
+    from lammps_slm.run import read_dump, read_history
+    if not powder.has_granular():
+        pytest.skip("this LAMMPS has no GRANULAR package (powder generation needs it)")
+    a, b = tmp_path / "a", tmp_path / "b"
+    ra = powder_track.run(resolution="ci", np_ranks=2, outdir=a, plot=False, tend=40e-6,
+                          restartevery=60)
+    assert (a / "track.dump.restart.b").is_file()
+    shutil.copytree(a, b)
+    os.utime(b / "track.dump.restart.a", (1e9, 1e9))    # .b (step 120) is the newer
+    rb = powder_track.run(resolution="ci", np_ranks=2, outdir=b, plot=False, tend=40e-6,
+                          restart="latest")
+    ha, hb = read_history(a / "track.dump.hist"), read_history(b / "track.dump.hist")
+    assert len(np.loadtxt(b / "track.dump.hist")) > len(hb) == len(ha)
+    assert np.all(np.diff(hb[:, 0]) > 0)
+    scale = np.abs(ha).max(axis=0) + 1e-300
+    scale[9] = scale[6]    # the energy residual: round-off of the deposited energy
+    assert np.all(np.abs(hb - ha) <= 1e-9 * scale)
+    sa = read_dump(a / "track.dump.40us")[-1][1]
+    sb = read_dump(b / "track.dump.40us")[-1][1]
+    assert sa["time"] == pytest.approx(sb["time"], rel=1e-15)
+    for c in ("x", "y", "z"):
+        assert np.max(np.abs(sa[c] - sb[c])) <= 1e-12 * 0.5e-3
+    assert np.max(np.abs(sa["f_hub[2]"] - sb["f_hub[2]"])) <= 1e-10 * np.max(sa["f_hub[2]"])
+    ma, mb = ra["metrics"], rb["metrics"]
+    assert mb["steps"] == ma["steps"]
+    for k in ("t_end_s", "powder_melted_fraction", "laser_energy_J", "Tmax_peak_K"):
+        assert mb[k] == pytest.approx(ma[k], rel=1e-9), k
+
+
 @pytest.mark.parametrize("argv, message", [
     (["verify", "stefan", "--var", "dx=0.1"], "--var is not supported by this case"),
     (["verify", "spot_melting", "--var", "deposit"], "--var 'deposit': expected NAME=VALUE"),

@@ -116,6 +116,43 @@ def read_dump(path):
     return frames
 
 
+def latest_restart(outdir, out, deck_vars):
+    """deck_vars with restart=latest replaced by the newer of the deck's two restart
+    files OUT.restart.a/.b in outdir (the other may be half written if the run was
+    killed while writing it)."""
+    if deck_vars.get("restart") != "latest":
+        return deck_vars
+    files = [p for p in (Path(outdir) / f"{out}.restart.a", Path(outdir) / f"{out}.restart.b")
+             if p.is_file()]
+    if not files:
+        raise FileNotFoundError(f"restart=latest: no {out}.restart.a or .b in {outdir}")
+    return dict(deck_vars, restart=max(files, key=lambda p: p.stat().st_mtime).name)
+
+
+def last_step(log, thermo):
+    """The last time step of a run: a run stopped by fix halt ends between two thermo
+    lines, and its log names the step ("... met on step N")."""
+    import re
+    steps = [int(n) for n in re.findall(r"met on step (\d+)", Path(log).read_text())]
+    return max([int(thermo["Step"][-1])] + steps)
+
+
+def read_history(path):
+    """Rows of a deck's history file (fix print, time in the first column). A run
+    continued from a restart file appends to it; rows that a killed run wrote after
+    that restart's time are superseded by the continuation's: each row is kept only if
+    every later row is later in time."""
+    import numpy as np
+    h = np.atleast_2d(np.loadtxt(path))
+    keep = np.zeros(len(h), bool)
+    later = np.inf
+    for i in range(len(h) - 1, -1, -1):
+        if h[i, 0] < later:
+            keep[i] = True
+            later = h[i, 0]
+    return h[keep]
+
+
 def read_thermo(log):
     """Thermo rows of the last run in a log file: {column: numpy array}."""
     import numpy as np

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, read_dump, read_thermo, run_deck
+from ..run import EXAMPLES, last_step, latest_restart, read_dump, read_history, read_thermo, run_deck
 
 NAME = "powder_track"
 DESCRIPTION = "laser track (150 W, 0.7 m/s) over a powder layer: track width, depth, melted powder"
@@ -144,19 +144,23 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     widths, sub_widths, depths, bands, sub_bands = map(
         np.asarray, (widths, sub_widths, depths, bands, sub_bands))
     swath = powder & (np.abs(y - yc) <= r_laser) & (x >= lo) & (x < hi)
+
+    def um(f, a):
+        # NaN before the beam has left a measured slice behind it (an early tend)
+        return float(f(a) * 1e6) if a.size else float("nan")
     return {
         "slices": len(widths), "slice_width_m": bin_width,
-        "track_width_mean_um": float(widths.mean() * 1e6),
-        "track_width_std_um": float(widths.std() * 1e6),
-        "substrate_melt_width_mean_um": float(sub_widths.mean() * 1e6),
-        "substrate_melt_width_std_um": float(sub_widths.std() * 1e6),
-        "track_band_width_mean_um": float(bands.mean() * 1e6),
-        "track_band_width_std_um": float(bands.std() * 1e6),
-        "substrate_band_width_mean_um": float(sub_bands.mean() * 1e6),
-        "substrate_band_width_std_um": float(sub_bands.std() * 1e6),
+        "track_width_mean_um": um(np.mean, widths),
+        "track_width_std_um": um(np.std, widths),
+        "substrate_melt_width_mean_um": um(np.mean, sub_widths),
+        "substrate_melt_width_std_um": um(np.std, sub_widths),
+        "track_band_width_mean_um": um(np.mean, bands),
+        "track_band_width_std_um": um(np.std, bands),
+        "substrate_band_width_mean_um": um(np.mean, sub_bands),
+        "substrate_band_width_std_um": um(np.std, sub_bands),
         "band_saturated": int(saturated),
-        "melt_depth_mean_um": float(depths.mean() * 1e6),
-        "melt_depth_max_um": float(depths.max() * 1e6),
+        "melt_depth_mean_um": um(np.mean, depths),
+        "melt_depth_max_um": um(np.max, depths),
         "track_gaps": int(gaps),
         "powder_melted_fraction": float(melted[powder].sum() / max(1, powder.sum())),
         "powder_melted_fraction_in_beam_swath": float(melted[swath].sum() / max(1, swath.sum())),
@@ -280,9 +284,11 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
                         headroom=GEOMETRY["layer"])
     layer.write_data(outdir / "powder.data")
     layer.write_json(outdir / "powder.json")
+    # a piece of a long run: --var restart=latest continues from the newer restart file
+    cfg = latest_restart(outdir, "track.dump", cfg)
     wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
                          cwd=outdir, log="log.track", progress=progress)
-    h = np.loadtxt(outdir / "track.dump.hist")
+    h = read_history(outdir / "track.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
     snaps, ids, peak, n_start, end, x_beam = end_state(outdir)
@@ -294,7 +300,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
          "layer_solid_fraction": float(layer.layer_fraction),
          "bed_packing_fraction": (None if layer.bed_packing_fraction is None
                                   else float(layer.bed_packing_fraction)),
-         "wall_time_s": wall, "steps": int(th["Step"][-1]), "t_end_s": t_end,
+         "wall_time_s": wall, "steps": last_step(log, th), "t_end_s": t_end,
          "Tmax_peak_K": float(hist["Tmax"].max()), "max_speed_m_s": float(hist["vmax"].max()),
          "max_melt_speed_m_s": float(hist["vmax_bulk"].max()),
          "melt_speed_median_m_s": float(np.median(hist["vmax_bulk"])),

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, read_thermo, run_deck
+from ..run import EXAMPLES, last_step, latest_restart, read_history, read_thermo, run_deck
 
 NAME = "spot_melting"
 DESCRIPTION = "melt-pool radius and depth of a 3 ms, 1967 W spot on 304 steel vs experiment"
@@ -49,6 +49,8 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     cfg = dict(RESOLUTIONS[resolution], **deck_vars)
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    # a piece of a long run: --var restart=latest continues from the newer restart file
+    cfg = latest_restart(outdir, "spot.dump", cfg)
     wall, log = run_deck(DECK, dict(cfg, out="spot.dump"), np=np_ranks, cwd=outdir,
                          log="log.spot", progress=progress)
     return evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot)
@@ -58,12 +60,12 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     """The metrics, criteria and table of a finished run of the deck whose output
     (out=spot.dump) is in OUTDIR, e.g. one started by hand with 'slm run'."""
     outdir = Path(outdir)
-    h = np.loadtxt(outdir / "spot.dump.hist")
+    h = read_history(outdir / "spot.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
     end = -1
     m = {"np": np_ranks, "dx": cfg["dx"], "deposit": str(cfg.get("deposit", "exact")), "particles": int(th["Atoms"][-1]) if "Atoms" in th else None,
-         "wall_time_s": wall, "steps": int(th["Step"][-1]), "t_end_s": float(hist["time"][end]),
+         "wall_time_s": wall, "steps": last_step(log, th), "t_end_s": float(hist["time"][end]),
          "radius_mm": float(hist["radius"][end] * 1e3), "depth_mm": float(hist["depth"][end] * 1e3),
          "peak_radius_mm": float(hist["peak_radius"][end] * 1e3),
          "peak_depth_mm": float(hist["peak_depth"][end] * 1e3),
