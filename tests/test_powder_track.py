@@ -219,6 +219,7 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     os.utime(b / "track.dump.restart.a", (1e9, 1e9))    # .b (step 120) is the newer
     rb = powder_track.run(resolution="ci", np_ranks=2, outdir=b, plot=False, tend=40e-6,
                           restart="latest")
+    assert (b / "log.track.1").read_text() == (a / "log.track").read_text()
     ha, hb = read_history(a / "track.dump.hist"), read_history(b / "track.dump.hist")
     assert len(np.loadtxt(b / "track.dump.hist")) > len(hb) == len(ha)
     assert np.all(np.diff(hb[:, 0]) > 0)

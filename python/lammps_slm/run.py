@@ -116,10 +116,16 @@ def read_dump(path):
     return frames
 
 
-def latest_restart(outdir, out, deck_vars):
+def latest_restart(outdir, out, deck_vars, log=None):
     """deck_vars with restart=latest replaced by the newer of the deck's two restart
     files OUT.restart.a/.b in outdir (the other may be half written if the run was
-    killed while writing it)."""
+    killed while writing it). A continuation keeps the earlier pieces' log: LOG in
+    outdir is renamed to LOG.1, LOG.2, ... (the first free)."""
+    if "restart" in deck_vars and log is not None and (Path(outdir) / log).is_file():
+        k = 1
+        while (Path(outdir) / f"{log}.{k}").exists():
+            k += 1
+        (Path(outdir) / log).rename(Path(outdir) / f"{log}.{k}")
     if deck_vars.get("restart") != "latest":
         return deck_vars
     files = [p for p in (Path(outdir) / f"{out}.restart.a", Path(outdir) / f"{out}.restart.b")

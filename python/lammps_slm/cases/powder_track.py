@@ -285,7 +285,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
     layer.write_data(outdir / "powder.data")
     layer.write_json(outdir / "powder.json")
     # a piece of a long run: --var restart=latest continues from the newer restart file
-    cfg = latest_restart(outdir, "track.dump", cfg)
+    cfg = latest_restart(outdir, "track.dump", cfg, log="log.track")
     wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
                          cwd=outdir, log="log.track", progress=progress)
     h = read_history(outdir / "track.dump.hist")

@@ -50,7 +50,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     # a piece of a long run: --var restart=latest continues from the newer restart file
-    cfg = latest_restart(outdir, "spot.dump", cfg)
+    cfg = latest_restart(outdir, "spot.dump", cfg, log="log.spot")
     wall, log = run_deck(DECK, dict(cfg, out="spot.dump"), np=np_ranks, cwd=outdir,
                          log="log.spot", progress=progress)
     return evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot)
