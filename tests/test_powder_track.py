@@ -166,8 +166,9 @@ def test_powder_track_coarse(tmp_path, resolution):
     """The CI variants (dx = 10 um, uniform grains; 8 um, 17-25 um grains, slow tier) on 2 ranks: energy closes to 1 % of the laser energy,
     no particle lost, powder melts, and the track is continuous along the scan."""
     from lammps_slm import powder
-    if not powder.has_granular():
-        pytest.skip("this LAMMPS has no GRANULAR package (powder generation needs it)")
+    ok, why = powder.has_granular()    # (flag, reason): a tuple is always true
+    if not ok:
+        pytest.skip(why)
     res = powder_track.run(resolution=resolution, np_ranks=2, outdir=tmp_path, plot=True)
     m = res["metrics"]
     # the run ends on the first step at or after 0.7 ms (the time step is below 1 us)
@@ -209,8 +210,9 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     import shutil
     from lammps_slm import powder
     from lammps_slm.run import read_dump, read_history
-    if not powder.has_granular():
-        pytest.skip("this LAMMPS has no GRANULAR package (powder generation needs it)")
+    ok, why = powder.has_granular()    # (flag, reason): a tuple is always true
+    if not ok:
+        pytest.skip(why)
     a, b = tmp_path / "a", tmp_path / "b"
     ra = powder_track.run(resolution="ci", np_ranks=2, outdir=a, plot=False, tend=40e-6,
                           restartevery=60)
