@@ -185,7 +185,7 @@ def test_read_history_supersedes_a_killed_runs_rows(tmp_path):
     """Rows at 0-4 of a run killed after its restart at t = 2, then the continuation's
     rows at 2-5 (and a second continuation from t = 4): the continuations' rows replace
     the killed runs' from their restart times on."""
-    from lammps_slm.run import latest_restart, read_history
+    from lammps_slm.run import continuation, read_history
     rows = [(t, 10 * t) for t in (0, 1, 2, 3, 4)] + [(t, 10 * t + 1) for t in (2, 3, 4, 5)] \
         + [(t, 10 * t + 2) for t in (4, 5, 6)]
     p = tmp_path / "h.hist"
@@ -194,8 +194,8 @@ def test_read_history_supersedes_a_killed_runs_rows(tmp_path):
     assert h[:, 0].tolist() == [0, 1, 2, 3, 4, 5, 6]
     assert h[:, 1].tolist() == [0, 10, 21, 31, 42, 52, 62]
     with pytest.raises(FileNotFoundError, match="restart=latest"):
-        latest_restart(tmp_path, "x", {"restart": "latest"})
-    assert latest_restart(tmp_path, "x", {"dx": 1}) == {"dx": 1}
+        continuation(tmp_path, "x", "log.x", {"restart": "latest"})
+    assert continuation(tmp_path, "x", "log.x", {"dx": 1}) == {"dx": 1}
 
 
 @pytest.mark.mpi

@@ -116,20 +116,22 @@ def read_dump(path):
     return frames
 
 
-def latest_restart(outdir, out, deck_vars, log=None):
-    """deck_vars with restart=latest replaced by the newer of the deck's two restart
-    files OUT.restart.a/.b in outdir (the other may be half written if the run was
-    killed while writing it). A continuation keeps the earlier pieces' log: LOG in
-    outdir is renamed to LOG.1, LOG.2, ... (the first free)."""
-    if "restart" in deck_vars and log is not None and (Path(outdir) / log).is_file():
-        k = 1
-        while (Path(outdir) / f"{log}.{k}").exists():
-            k += 1
-        (Path(outdir) / log).rename(Path(outdir) / f"{log}.{k}")
-    if deck_vars.get("restart") != "latest":
+def continuation(outdir, out, log, deck_vars):
+    """deck_vars for the next piece of a run in outdir. Given a restart, the earlier
+    pieces' log LOG is kept as LOG.1, LOG.2, ... (the first free); restart=latest
+    becomes the newer of the deck's two restart files OUT.restart.a/.b (the other may
+    be half written if the run was killed while writing it)."""
+    outdir = Path(outdir)
+    if "restart" not in deck_vars:
         return deck_vars
-    files = [p for p in (Path(outdir) / f"{out}.restart.a", Path(outdir) / f"{out}.restart.b")
-             if p.is_file()]
+    if (outdir / log).is_file():
+        k = 1
+        while (outdir / f"{log}.{k}").exists():
+            k += 1
+        (outdir / log).rename(outdir / f"{log}.{k}")
+    if deck_vars["restart"] != "latest":
+        return deck_vars
+    files = [p for p in (outdir / f"{out}.restart.a", outdir / f"{out}.restart.b") if p.is_file()]
     if not files:
         raise FileNotFoundError(f"restart=latest: no {out}.restart.a or .b in {outdir}")
     return dict(deck_vars, restart=max(files, key=lambda p: p.stat().st_mtime).name)
@@ -150,13 +152,9 @@ def read_history(path):
     every later row is later in time."""
     import numpy as np
     h = np.atleast_2d(np.loadtxt(path))
-    keep = np.zeros(len(h), bool)
-    later = np.inf
-    for i in range(len(h) - 1, -1, -1):
-        if h[i, 0] < later:
-            keep[i] = True
-            later = h[i, 0]
-    return h[keep]
+    # the earliest time of the rows after each row (inf after the last)
+    later = np.append(np.minimum.accumulate(h[::-1, 0])[::-1][1:], np.inf)
+    return h[h[:, 0] < later]
 
 
 def read_thermo(log):

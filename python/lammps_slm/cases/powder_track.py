@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, last_step, latest_restart, read_dump, read_history, read_thermo, run_deck
+from ..run import EXAMPLES, continuation, last_step, read_dump, read_history, read_thermo, run_deck
 
 NAME = "powder_track"
 DESCRIPTION = "laser track (150 W, 0.7 m/s) over a powder layer: track width, depth, melted powder"
@@ -285,7 +285,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
     layer.write_data(outdir / "powder.data")
     layer.write_json(outdir / "powder.json")
     # a piece of a long run: --var restart=latest continues from the newer restart file
-    cfg = latest_restart(outdir, "track.dump", cfg, log="log.track")
+    cfg = continuation(outdir, "track.dump", "log.track", cfg)
     wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
                          cwd=outdir, log="log.track", progress=progress)
     h = read_history(outdir / "track.dump.hist")

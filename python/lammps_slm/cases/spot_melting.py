@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, last_step, latest_restart, read_history, read_thermo, run_deck
+from ..run import EXAMPLES, continuation, last_step, read_history, read_thermo, run_deck
 
 NAME = "spot_melting"
 DESCRIPTION = "melt-pool radius and depth of a 3 ms, 1967 W spot on 304 steel vs experiment"
@@ -50,7 +50,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     # a piece of a long run: --var restart=latest continues from the newer restart file
-    cfg = latest_restart(outdir, "spot.dump", cfg, log="log.spot")
+    cfg = continuation(outdir, "spot.dump", "log.spot", cfg)
     wall, log = run_deck(DECK, dict(cfg, out="spot.dump"), np=np_ranks, cwd=outdir,
                          log="log.spot", progress=progress)
     return evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot)
