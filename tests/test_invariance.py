@@ -140,3 +140,56 @@ def test_thin_sheet_ranks_and_newton(tmp_path, procs):
     for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
         T = temps(f"np{np_}_{newton}", np_, newton)
         assert np.max(np.abs(T - ref) / ref) <= 1e-12, (np_, newton)
+
+
+def melt_deck(steps, every_step_dump=True):
+    """A liquid stripe (x < 0.3 mm, 1750 K) beside cold solid steel (1300 K): the stripe
+    freezes, so its peak f_L (1) stays above the present one."""
+    lines = (block(8, boundary="f p p") +
+             ["variable T0 atom 1300+450*(x<3e-4)", STYLES[0]] + STYLES[4:] +
+             (["dump fl all custom 1 fl.dump id f_hub[3]",
+               "dump_modify fl sort id format float %.17g"] if every_step_dump else []) +
+             [f"run {steps}"])
+    return lines
+
+
+def peak_column(d):
+    return dump_by_id(d / "final.dump", "f_hub[13]")
+
+
+FINAL_PEAK = ("write_dump all custom final.dump id f_hub[3] f_hub[13] modify sort id "
+              "format float %.17g")
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("np_", [1, 2])
+def test_peak_liquid_fraction_is_the_largest_of_every_step(tmp_path, np_):
+    """fix slm's column 13 is the largest f_L of every step (a dump every step, to the
+    bit), and it carries over write_restart/read_restart: 100 + 100 steps give the
+    uninterrupted run's peak to the bit."""
+    from lammps_slm.run import read_dump
+    d = tmp_path / "straight"
+    d.mkdir()
+    write_deck(d / "in.t", melt_deck(200) + [FINAL_PEAK])
+    run_deck(d / "in.t", np=np_, cwd=d)
+    frames = read_dump(d / "fl.dump")
+    assert len(frames) == 201
+    ids = np.sort(frames[0][1]["id"].astype(int))
+    fl = np.array([[dict(zip(f["id"].astype(int), f["f_hub[3]"]))[i] for i in ids]
+                   for _, f in frames])
+    peak = peak_column(d)
+    peak = np.array([peak[i] for i in ids])
+    assert np.array_equal(peak, fl.max(axis=0))
+    # a real test: particles that melted (partly) and froze again
+    refrozen = (peak > 0.5) & (fl[-1] < peak - 0.2)
+    assert refrozen.sum() >= 64, refrozen.sum()
+    r = tmp_path / "two"
+    r.mkdir()
+    write_deck(r / "in.a", melt_deck(100, False) + ["write_restart half.restart"])
+    run_deck(r / "in.a", np=np_, cwd=r, log="log.a")
+    write_deck(r / "in.b", ["read_restart half.restart", "neighbor 1e-05 bin",
+                            "variable T0 atom 1300", STYLES[0]] +
+               STYLES[4:] + ["run 100", FINAL_PEAK])
+    run_deck(r / "in.b", np=np_, cwd=r, log="log.b")
+    got = peak_column(r)
+    assert np.array_equal(np.array([got[i] for i in ids]), peak)

@@ -19,6 +19,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -440,6 +441,7 @@ void FixSLM::set_temperature(int i, double T)
   state[i][COL_H] = m.enthalpy(T);
   state[i][COL_FL] = m.liquid_fraction(state[i][COL_H]);
   state[i][COL_PHASE] = state[i][COL_FL] > phase_threshold ? 1.0 : 0.0;
+  state[i][COL_PEAK] = std::max(state[i][COL_PEAK], state[i][COL_FL]);
   ghosts_stale = 1;
 }
 
@@ -457,6 +459,7 @@ void FixSLM::update_derived(int i)
   state[i][COL_T] = m.temperature(H);
   state[i][COL_FL] = m.liquid_fraction(H);
   state[i][COL_PHASE] = state[i][COL_FL] > phase_threshold ? 1.0 : 0.0;
+  state[i][COL_PEAK] = std::max(state[i][COL_PEAK], state[i][COL_FL]);
 }
 
 /* ----------------------------------------------------------------------
@@ -741,28 +744,38 @@ int FixSLM::unpack_exchange(int nlocal, double *buf)
   return NCOL;
 }
 
+// the restart values: the NTHERM state columns and the peak liquid fraction
+static constexpr int NRESTART = FixSLM::NTHERM + 1;
+
 int FixSLM::pack_restart(int i, double *buf)
 {
-  buf[0] = NTHERM + 1;
+  buf[0] = NRESTART + 1;
   for (int k = 0; k < NTHERM; k++) buf[k + 1] = state[i][k];
-  return NTHERM + 1;
+  buf[NRESTART] = state[i][COL_PEAK];
+  return NRESTART + 1;
 }
 
 void FixSLM::unpack_restart(int nlocal, int nth)
 {
   double **extra = atom->extra;
   int m = SLM::extra_start(extra, nlocal, nth);
+  // earlier versions wrote the state without the peak (and a shorter global record)
+  if (static_cast<int>(extra[nlocal][m - 1]) != NRESTART + 1)
+    error->one(FLERR, "Fix {}: the restart file was written by an earlier USER-SLM version "
+               "({} per-atom values, expected {}); it cannot be continued", style,
+               static_cast<int>(extra[nlocal][m - 1]) - 1, NRESTART);
   for (int k = 0; k < NTHERM; k++) state[nlocal][k] = extra[nlocal][m++];
+  state[nlocal][COL_PEAK] = extra[nlocal][m];
 }
 
 int FixSLM::size_restart(int)
 {
-  return NTHERM + 1;
+  return NRESTART + 1;
 }
 
 int FixSLM::maxsize_restart()
 {
-  return NTHERM + 1;
+  return NRESTART + 1;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -22,14 +22,17 @@ namespace LAMMPS_NS {
 
 class FixSLM : public Fix {
  public:
-  // columns of the per-atom array (also f_ID[1..12] in dumps, 1-based);
+  // columns of the per-atom array (also f_ID[1..13] in dumps, 1-based);
   // RHOE: the density predicted at the force evaluation (see initial_integrate).
   // The first NTHERM columns are the state (communicated, exchanged, restarted);
   // the surface columns are written by pair slm/surface at every force
   // evaluation (0 without it): colour C, unit normal n, curvature kappa,
-  // surface flag R (1: C < threshold) and the surface delta
+  // surface flag R (1: C < threshold) and the surface delta; PEAK: the largest
+  // liquid fraction of every step since the fix was defined (exchanged and
+  // restarted, not communicated: what has melted, without a dump every step)
   enum { COL_H = 0, COL_T, COL_FL, COL_PHASE, COL_RHOE, NTHERM = COL_RHOE + 1,
-         COL_C = NTHERM, COL_NX, COL_NY, COL_NZ, COL_KAPPA, COL_SURF, COL_DELTA, NCOL };
+         COL_C = NTHERM, COL_NX, COL_NY, COL_NZ, COL_KAPPA, COL_SURF, COL_DELTA, COL_PEAK,
+         NCOL };
 
   FixSLM(class LAMMPS *, int, char **);
   ~FixSLM() override;

@@ -87,14 +87,24 @@ def _by_id(end, ids):
     return x, y, z, np.asarray(end["type"])[order].astype(int)
 
 
+PEAK = "f_hub[13]"    # fix slm's peak liquid fraction (doc/fix_slm.md)
+
+
 def end_state(outdir):
     """What the measurements of a finished run read from its folder: the snapshots
-    (by time), the melt record's ids, peak f_L and first-frame count, the last
-    snapshot's frame and the beam's x at its time."""
+    (by time), the sorted ids, their peak f_L and the particle count at the start, the
+    last snapshot's frame and the beam's x at its time. The peak is the last
+    snapshot's column of fix slm; runs of earlier versions have a melt record of f_L
+    every few steps instead (meltevery), whose count is its first frame's."""
     outdir = Path(outdir)
     snaps = sorted(outdir.glob("track.dump.*us"), key=lambda p: int(re.findall(r"(\d+)us$", p.name)[0]))
-    ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
     end = read_dump(snaps[-1])[-1][1]
+    if PEAK in end:
+        order = np.argsort(end["id"], kind="stable")
+        ids, peak = end["id"][order].astype(np.int64), np.asarray(end[PEAK])[order]
+        n_start = len(read_dump(outdir / "track.dump")[0][1]["id"])
+    else:
+        ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
     return snaps, ids, peak, n_start, end, X0 + SPEED * float(end["time"])
 
 
