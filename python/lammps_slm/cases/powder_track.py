@@ -298,18 +298,31 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
     cfg = continuation(outdir, "track.dump", "log.track", cfg)
     wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
                          cwd=outdir, log="log.track", progress=progress)
+    return measure(outdir, resolution=resolution, np_ranks=np_ranks, wall=wall, plot=plot)
+
+
+def measure(outdir, resolution=None, np_ranks=None, wall=None, plot=True):
+    """The metrics and criteria of a run in outdir from its files (powder.json, the
+    history, the log and the snapshots): what run() returns, also for a run finished
+    in pieces or one whose deck stopped after its last snapshot."""
+    import json
+    outdir = Path(outdir)
+    rep = json.loads((outdir / "powder.json").read_text())
+    dx, seed = float(rep["input"]["dx"]), int(rep["input"]["seed"])
+    kind = "uniform" if rep["input"]["sizes"]["kind"] == "single" else "range"
+    log = outdir / "log.track"
     h = read_history(outdir / "track.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
     snaps, ids, peak, n_start, end, x_beam = end_state(outdir)
     t_end = float(end["time"])    # the end state's time (the history has every 10th step)
-    yc = 0.5 * layer.box[1]
+    yc = 0.5 * (rep["box"]["y"][1] - rep["box"]["y"][0])
     tm, _ = track_metrics(end, ids, peak, dx, x_beam, yc)
     m = {"np": np_ranks, "dx": dx, "powder": kind, "seed": seed,
-         "particles": int(layer.n_particles), "grains": int(layer.n_grains),
-         "layer_solid_fraction": float(layer.layer_fraction),
-         "bed_packing_fraction": (None if layer.bed_packing_fraction is None
-                                  else float(layer.bed_packing_fraction)),
+         "particles": int(rep["n_particles"]), "grains": int(rep["n_grains"]),
+         "layer_solid_fraction": float(rep["layer_fraction"]),
+         "bed_packing_fraction": (None if rep["bed_packing_fraction"] is None
+                                  else float(rep["bed_packing_fraction"])),
          "wall_time_s": wall, "steps": last_step(log, th), "t_end_s": t_end,
          "Tmax_peak_K": float(hist["Tmax"].max()), "max_speed_m_s": float(hist["vmax"].max()),
          "max_melt_speed_m_s": float(hist["vmax_bulk"].max()),
@@ -338,6 +351,6 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
             png = outdir / f"track_T_{us}us.png"
             field_png(p, png, yc, dx, f"powder track ({kind}), t = {us / 1e3:g} ms, dx = {dx * 1e6:g} um")
             files[f"field_{us}us"] = str(png)
-    m["build_plate_particles"] = int(n_start - layer.n_particles)
+    m["build_plate_particles"] = int(n_start - rep["n_particles"])
     return {"case": NAME, "resolution": resolution, "metrics": m, "criteria": crit,
             "passed": all(c["passed"] for c in crit.values()), "files": files}
