@@ -236,6 +236,16 @@ CASES.update({
     "sahoo_not_number": ([], ["fix hub all slm h 1e-4 " + FLOWMAT + " surface_tension 1.943 "
                               "dsigma_dT -4.3e-4 T_sigma 1773 sahoo 1.3e-8 3.18e-3 lots -1.66e8"],
                          ["material 1", "sahoo a_s", "'lots'"]),
+    "sigma_max_without_law": ([], ["fix hub all slm h 1e-4 " + FLOWMAT +
+                                   " surface_tension 1.5 T_sigma_max 3090"],
+                              ["material 1", "T_sigma_max needs", "dsigma_dT and T_sigma"]),
+    "sigma_max_negative_sigma": ([], ["fix hub all slm h 1e-4 " + FLOWMAT + " surface_tension 1.943 "
+                                      "dsigma_dT -4.3e-4 T_sigma 1773 sahoo 1.3e-8 3.18e-3 0.0022 "
+                                      "-1.66e8 T_sigma_max 7000"],
+                                 ["material 1", "T_sigma_max value 7000", "negative surface tension"]),
+    "sigma_max_not_positive": ([], ["fix hub all slm h 1e-4 " + FLOWMAT + " surface_tension 1.5 "
+                                    "dsigma_dT -4e-4 T_sigma 1700 T_sigma_max -5"],
+                               ["material 1", "T_sigma_max", "-5", "> 0"]),
     "sigma_without_flow": ([], ["fix hub all slm h 1e-4 " + mat(surface_tension="1.5")],
                            ["material 1", "surface_tension needs", "viscosity and sound_speed"]),
     # --- pair slm/surface

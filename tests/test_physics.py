@@ -61,6 +61,21 @@ def test_linear_surface_tension(measured):
     assert abs(measured["linear_sigma_2700"] - 1.07) <= 1e-12
 
 
+def test_surface_tension_zero_and_cap(measured):
+    # the SPEC 3.4 Sahoo law is negative above 6292 K (to the 1 K step of the scan; the
+    # formula written out here changes sign between 6291 and 6292 K), the linear law
+    # at T_sigma + sigma0/|dsigma/dT| = 1700 + 3488.4 K; T_sigma_max 3090 holds sigma at
+    # sigma(3090 K) above, with d sigma/dT = 0 there, and changes nothing below
+    assert _sahoo(6291) > 0 > _sahoo(6292)
+    assert measured["sahoo_zero_temperature"] == 6292.0
+    assert measured["linear_zero_temperature"] == 5189.0
+    assert abs(measured["capped_sigma_3090"] - _sahoo(3090)) <= 1e-9
+    assert measured["capped_sigma_8000"] == measured["capped_sigma_3090"]
+    assert measured["capped_sigma_2000"] == measured["uncapped_sigma_2000"]
+    assert measured["capped_dsigma_2000"] == measured["uncapped_dsigma_2000"] < 0
+    assert measured["capped_dsigma_3091"] == 0.0
+
+
 @pytest.mark.parametrize("law", ["sahoo", "linear"])
 def test_dsigma_dT_closed_form(measured, law):
     # the closed-form derivative against a central difference with step 1e-3 K

@@ -154,11 +154,11 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
 
   SLM::Material m;
   enum { DENSITY, TS, TL, LATENT, CS, CL, KS, KL, CP, K, MU, SOUND, BETA, TREF, SIGMA, DSDT,
-         TSIG, NKEY };
+         TSIG, TSIGMAX, NKEY };
   const char *names[NKEY] = {"density",   "solidus",     "liquidus", "latent", "cp_solid",
                              "cp_liquid", "k_solid",     "k_liquid", "cp",     "k",
                              "viscosity", "sound_speed", "beta",     "T_ref",  "surface_tension",
-                             "dsigma_dT", "T_sigma"};
+                             "dsigma_dT", "T_sigma",     "T_sigma_max"};
   double val[NKEY];
   bool set[NKEY] = {false};
   int state_set = 0;
@@ -278,6 +278,9 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     error->all(FLERR, "{}: keywords dsigma_dT, T_sigma and sahoo need surface_tension", ctx);
   if (set[DSDT] != set[TSIG])
     error->all(FLERR, "{}: keywords dsigma_dT and T_sigma must be given together", ctx);
+  if (set[TSIGMAX] && !set[DSDT])
+    error->all(FLERR, "{}: keyword T_sigma_max needs a temperature-dependent surface tension "
+               "(dsigma_dT and T_sigma)", ctx);
   if (sahoo_set && !set[DSDT])
     error->all(FLERR, "{}: keyword sahoo needs dsigma_dT and T_sigma (Sahoo's -A and T_m)", ctx);
   if (set[SIGMA] && !set[MU])
@@ -289,6 +292,17 @@ void FixSLM::parse_material(int iarg, int narg, char **arg, int &inext)
     if (set[DSDT]) {
       m.dsdT = val[DSDT];
       m.Tsig = val[TSIG];
+    }
+    if (set[TSIGMAX]) {
+      m.Tsig_max = val[TSIGMAX];
+      if (m.surface_tension(m.Tsig_max) < 0.0)
+        error->all(FLERR, "{}: keyword T_sigma_max value {} gives a negative surface tension "
+                   "({} N/m)", ctx, val[TSIGMAX], m.surface_tension(m.Tsig_max));
+    } else if (m.sigma_law != SLM::SIGMA_CONSTANT) {
+      const double T0 = m.sigma_zero_temperature();
+      if (std::isfinite(T0) && comm->me == 0)
+        error->warning(FLERR, "{}: the surface tension is negative above {:.0f} K; keyword "
+                       "T_sigma_max holds it constant above a given temperature", ctx, T0);
     }
   }
   m.finalize();

@@ -18,7 +18,9 @@
 #ifndef SLM_MATERIAL_H
 #define SLM_MATERIAL_H
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace SLM {
 
@@ -53,6 +55,10 @@ struct Material {
   double dsdT = 0.0;          // N/(m K) (Sahoo's -A)
   double Tsig = 0.0;          // K (Sahoo's T_m)
   double gamma_s = 0.0, k1 = 0.0, a_s = 0.0, dH0 = 0.0;    // kmol/m^2, -, -, J/kmol
+  // sigma(T) held at sigma(Tsig_max) above Tsig_max (keyword T_sigma_max): the laws
+  // are fits below the boiling point, and extrapolated they turn negative (Sahoo with
+  // the SPEC 3.4 set at 6290 K)
+  double Tsig_max = std::numeric_limits<double>::infinity();
 
   // derived by finalize()
   double Hs = 0.0, Hl = 0.0;  // H(T_S), H(T_L)
@@ -97,16 +103,27 @@ struct Material {
   {
     if (sigma_law == SIGMA_NONE) return 0.0;
     if (sigma_law == SIGMA_CONSTANT) return sigma0;
+    T = std::min(T, Tsig_max);
     double s = sigma0 + dsdT * (T - Tsig);
     if (sigma_law == SIGMA_SAHOO) s -= R_GAS_KMOL * T * gamma_s * std::log1p(sahoo_ka(T));
     return s;
+  }
+
+  // the lowest temperature above T_sigma (below 1e5 K, to 1 K) where sigma(T) < 0; inf
+  // if none (below T_sigma the material is solid or undercooled; Sahoo's term overflows
+  // towards 0 K)
+  double sigma_zero_temperature() const
+  {
+    for (double T = std::max(Tsig, 1.0); T < 1e5; T += 1.0)
+      if (surface_tension(T) < 0.0) return T;
+    return std::numeric_limits<double>::infinity();
   }
 
   // d sigma/dT, in closed form; for Sahoo, with K a = k1 a exp(-dH0/(R T)):
   // -R Gamma ln(1 + K a) - Gamma dH0 K a / (T (1 + K a))
   double dsigma_dT(double T) const
   {
-    if (sigma_law == SIGMA_NONE || sigma_law == SIGMA_CONSTANT) return 0.0;
+    if (sigma_law == SIGMA_NONE || sigma_law == SIGMA_CONSTANT || T > Tsig_max) return 0.0;
     double d = dsdT;
     if (sigma_law == SIGMA_SAHOO) {
       const double ka = sahoo_ka(T);

@@ -163,6 +163,18 @@ int main()
   lin.Tsig = 1700.0;
   std::printf("linear_sigma_2700 %.12f\n", lin.surface_tension(2700.0));
   std::printf("linear_dsigma_rel_error %.6e\n", dsigma_error(lin, 1500.0, 3500.0));
+  // where the Sahoo law of SPEC 3.4 turns negative, and the law held above 3090 K
+  std::printf("sahoo_zero_temperature %.1f\n", st.sigma_zero_temperature());
+  std::printf("linear_zero_temperature %.1f\n", lin.sigma_zero_temperature());
+  Material cap = st;
+  cap.Tsig_max = 3090.0;
+  std::printf("capped_sigma_3090 %.12f\n", cap.surface_tension(3090.0));
+  std::printf("capped_sigma_8000 %.12f\n", cap.surface_tension(8000.0));
+  std::printf("capped_sigma_2000 %.12f\n", cap.surface_tension(2000.0));
+  std::printf("uncapped_sigma_2000 %.12f\n", st.surface_tension(2000.0));
+  std::printf("capped_dsigma_2000 %.12e\n", cap.dsigma_dT(2000.0));
+  std::printf("uncapped_dsigma_2000 %.12e\n", st.dsigma_dT(2000.0));
+  std::printf("capped_dsigma_3091 %.12e\n", cap.dsigma_dT(3091.0));
 
   // colour profile below a flat lattice surface (h = 1.5 dx): C of the top two
   // layers and the sum of |grad C| dx over all layers (the half-profile)
