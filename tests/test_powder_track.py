@@ -302,3 +302,14 @@ def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):
                         str(tmp_path / "f.dump"), "--every", "1"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.splitlines() == ["step 10 fast 2: v 5.0 n 2 |a| 9.81e+00 C 0.90"]
+
+
+def test_pieces_wall_time_sums_the_logs(tmp_path):
+    """The wall time of a run in pieces: LAMMPS's totals of log.track and the kept
+    log.track.N summed (1:02:03 + 0:00:07 = 3730 s); a killed piece's log without a
+    total adds nothing; no log at all gives None."""
+    assert powder_track.pieces_wall_time(tmp_path) is None
+    (tmp_path / "log.track.1").write_text("LAMMPS\nLoop time\nTotal wall time: 1:02:03\n")
+    (tmp_path / "log.track.2").write_text("LAMMPS\nStep Time\n  100 1e-6\n")
+    (tmp_path / "log.track").write_text("LAMMPS\nTotal wall time: 0:00:07\n")
+    assert powder_track.pieces_wall_time(tmp_path) == 3730

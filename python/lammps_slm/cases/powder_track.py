@@ -301,6 +301,20 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
     return measure(outdir, resolution=resolution, np_ranks=np_ranks, wall=wall, plot=plot)
 
 
+def pieces_wall_time(outdir):
+    """Sum of LAMMPS's "Total wall time" over the logs of all pieces of a run
+    (log.track and the kept log.track.1, .2, ...); a killed piece, which wrote no
+    total, counts as nothing, so this is a lower bound then (None without any)."""
+    total, found = 0.0, False
+    for p in Path(outdir).glob("log.track*"):
+        for line in p.read_text(errors="replace").splitlines():
+            if line.startswith("Total wall time:"):
+                h, mi, se = (int(v) for v in line.split()[-1].split(":"))
+                total += 3600 * h + 60 * mi + se
+                found = True
+    return total if found else None
+
+
 def measure(outdir, resolution=None, np_ranks=None, wall=None, plot=True):
     """The metrics and criteria of a run in outdir from its files (powder.json, the
     history, the log and the snapshots): what run() returns, also for a run finished
@@ -323,7 +337,8 @@ def measure(outdir, resolution=None, np_ranks=None, wall=None, plot=True):
          "layer_solid_fraction": float(rep["layer_fraction"]),
          "bed_packing_fraction": (None if rep["bed_packing_fraction"] is None
                                   else float(rep["bed_packing_fraction"])),
-         "wall_time_s": wall, "steps": last_step(log, th), "t_end_s": t_end,
+         "wall_time_s": wall, "wall_time_pieces_s": pieces_wall_time(outdir),
+         "steps": last_step(log, th), "t_end_s": t_end,
          "Tmax_peak_K": float(hist["Tmax"].max()), "max_speed_m_s": float(hist["vmax"].max()),
          "max_melt_speed_m_s": float(hist["vmax_bulk"].max()),
          "melt_speed_median_m_s": float(np.median(hist["vmax_bulk"])),
