@@ -57,6 +57,14 @@ def run_deck(deck, variables=None, np=1, cwd=None, log="log.lammps", progress=No
     """
     cwd = Path(cwd or ".")
     cwd.mkdir(parents=True, exist_ok=True)
+    # LAMMPS reads its input as it goes (again at every jump SELF), so a deck edited or
+    # updated (git pull) during a run of hours breaks it at its next command: run a
+    # copy in the run's folder
+    deck = Path(deck)
+    copy = cwd / deck.name
+    if copy.resolve() != deck.resolve():
+        shutil.copyfile(deck, copy)
+        deck = copy.resolve()
     cmd = lmp_command(np) + ["-in", str(deck), "-log", str(log), "-echo", "none"]
     for k, v in (variables or {}).items():
         cmd += ["-var", str(k), str(v)]
