@@ -57,7 +57,7 @@ struct Material {
   double gamma_s = 0.0, k1 = 0.0, a_s = 0.0, dH0 = 0.0;    // kmol/m^2, -, -, J/kmol
   // sigma(T) held at sigma(Tsig_max) above Tsig_max (keyword T_sigma_max): the laws
   // are fits below the boiling point, and extrapolated they turn negative (Sahoo with
-  // the SPEC 3.4 set at 6290 K)
+  // the SPEC 3.4 set above 6292 K)
   double Tsig_max = std::numeric_limits<double>::infinity();
 
   // derived by finalize()
