@@ -5,6 +5,7 @@
 #   .ci/openmpi-lane.sh            (as root; called by .ci/run after the wheel lane)
 #   .ci/openmpi-lane.sh CMD ARGS   stages 1-3, then CMD in the root's copy of the clone
 #                                  with the lane's environment (instead of stages 4-5)
+#   .ci/openmpi-lane.sh --prepare  stages 1-2 only (.ci/run, during the wheel lane)
 #
 # Stages, each cached under $SLM_TRIXIE_CACHE (default /var/tmp/user-slm-trixie, outside
 # the clone) and redone only when missing or when its recipe below changes:
@@ -196,6 +197,11 @@ if [ ! -f "$ROOT$PYMOD/lammps/core.py" ]; then
 fi
 T_LAMMPS=$((SECONDS - T0))
 log "LAMMPS ready ($T_LAMMPS s): $PREFIX in the root"
+# .ci/run starts stages 1-2 alone in the background while the wheel lane runs
+if [ "${1:-}" = --prepare ]; then
+  log "prepared in $((SECONDS - T_START)) s (root $T_ROOT, LAMMPS $T_LAMMPS)"
+  exit 0
+fi
 
 # --- 3. the plugin, from a fresh copy of the working tree ------------------------------
 T0=$SECONDS
