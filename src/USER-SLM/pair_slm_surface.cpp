@@ -512,6 +512,11 @@ void PairSLMSurface::conserve_drops()
     while (root[i] != i) i = root[i] = root[root[i]];
     return i;
   };
+  // one byte per atom (0 no material, 1 solid, 2 liquid): the scan of a solid row,
+  // most rows of a powder bed, then touches no atom's state
+  dkind.resize(nall);
+  for (int i = 0; i < nall; i++) dkind[i] = vol(i) == 0.0 ? 0 : (solid(i) ? 1 : 2);
+  const unsigned char *kind = dkind.data();
   const double cut2 = hub->kernel.support() * hub->kernel.support();
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -519,12 +524,13 @@ void PairSLMSurface::conserve_drops()
   int **firstneigh = list->firstneigh;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    if (vol(i) == 0.0) continue;
-    const bool si = solid(i);
+    if (kind[i] == 0) continue;
+    // a solid atom links only to liquid ones, a liquid atom to any material
+    const unsigned char need = kind[i] == 1 ? 2 : 1;
     const int *jlist = firstneigh[i];
     for (int jj = 0; jj < numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      if ((si && solid(j)) || vol(j) == 0.0) continue;
+      if (kind[j] < need) continue;
       const double dx = xx[3 * i] - xx[3 * j], dy = xx[3 * i + 1] - xx[3 * j + 1],
                    dz = xx[3 * i + 2] - xx[3 * j + 2];
       if (dx * dx + dy * dy + dz * dz >= cut2) continue;

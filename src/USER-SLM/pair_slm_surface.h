@@ -55,6 +55,7 @@ class PairSLMSurface : public PairSLM {
   std::vector<double> fsurf;
   std::vector<int> root;
   std::vector<double> dbody, dlab, drecv;
+  std::vector<unsigned char> dkind;    // per atom: 0 no material, 1 solid, 2 liquid
   std::vector<char> lsf;    // liquid surface flag of owned + ghost atoms (passes 1b-3)
   std::vector<int> spairs;  // i, j of the pairs surface_pairs() runs over
   int pairs_kept = 0;       // spairs holds this evaluation's pairs
