@@ -505,7 +505,6 @@ void PairSLMSurface::conserve_drops()
   const tagint *tag = atom->tag;
   const double *xx = atom->x[0];
   auto vol = [tk](int i) { return tk[FixSLM::NTK * i + FixSLM::TK_VOL]; };
-  auto solid = [&](int i) { return state[i][FixSLM::COL_PHASE] < 0.5; };
   root.resize(nall);
   for (int i = 0; i < nall; i++) root[i] = i;
   auto find = [&](int i) {
@@ -515,7 +514,8 @@ void PairSLMSurface::conserve_drops()
   // one byte per atom (0 no material, 1 solid, 2 liquid): the scan of a solid row,
   // most rows of a powder bed, then touches no atom's state
   dkind.resize(nall);
-  for (int i = 0; i < nall; i++) dkind[i] = vol(i) == 0.0 ? 0 : (solid(i) ? 1 : 2);
+  for (int i = 0; i < nall; i++)
+    dkind[i] = vol(i) == 0.0 ? 0 : (state[i][FixSLM::COL_PHASE] < 0.5 ? 1 : 2);
   const unsigned char *kind = dkind.data();
   const double cut2 = hub->kernel.support() * hub->kernel.support();
   const int inum = list->inum;
@@ -542,7 +542,7 @@ void PairSLMSurface::conserve_drops()
   std::vector<double> &body = dbody;
   body.assign(nall, std::numeric_limits<double>::max());
   for (int i = 0; i < nall; i++) {
-    const double l = (vol(i) == 0.0 || solid(i)) ? 0.0 : static_cast<double>(tag[i]);
+    const double l = kind[i] != 2 ? 0.0 : static_cast<double>(tag[i]);
     double &b = body[find(i)];
     b = std::min(b, l);
   }
