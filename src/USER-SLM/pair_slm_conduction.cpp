@@ -290,13 +290,19 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
 }
 
 // the image exchanges: rows of near-surface particles only (both ends of an
-// image pair are near the surface, so its row is one of theirs)
+// image pair are near the surface, so its row is one of theirs).  Staged like
+// the pair loop: select the image pairs (a byte per atom says "near"), then
+// their square roots, kernel values and divisions without dependences between
+// pairs, then the sums.  Pairs that exchange exactly nothing (equal
+// temperatures, as in a cold powder bed, or no conductivity) are left out: the
+// sums are the same to the bit, but for the sign of a zero
 SLM_HOT void PairSLMConduction::images()
 {
   const double *tk = hub->tk[0];
   const double *xx = atom->x[0];
   double *dHdt = hub->dHdt;
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
   const SLM::CubicSpline kern = hub->kernel;
   const double eta2 = 0.01 * kern.h * kern.h;
@@ -305,38 +311,83 @@ SLM_HOT void PairSLMConduction::images()
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  if (near.size() < static_cast<size_t>(nall)) near.resize(nall);
+  unsigned char *const nr = near.data();
+  for (int i = 0; i < nall; i++) nr[i] = !(sg[(bigint) NSG * i + SG_S] < 0.0);
+  double *const sj = scratch.columns(inum, ilist, numneigh, NIMG);
+  const int jmax = scratch.len;
+  double *const sdx = sj + jmax, *const sdy = sdx + jmax, *const sdz = sdy + jmax;
+  double *const srsq = sdz + jmax, *const snx = srsq + jmax, *const sny = snx + jmax;
+  double *const snz = sny + jmax, *const ssn = snz + jmax, *const stj = ssn + jmax;
+  double *const skj = stj + jmax, *const sisq = skj + jmax, *const skeep = sisq + jmax;
+  double *const sgk = skeep + jmax;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
+    if (!nr[i]) continue;
     const double *gi = sg + (bigint) NSG * i;
-    if (gi[SG_S] < 0.0) continue;
     const double *ti = tk + FixSLM::NTK * i;
     const double ki = ti[FixSLM::TK_K];
     if (ki == 0.0) continue;
     const double Ti = ti[FixSLM::TK_T];
     const double Vi = ti[FixSLM::TK_VOL];
     const double xi = xx[3 * i], yi = xx[3 * i + 1], zi = xx[3 * i + 2];
+    const double si = gi[SG_S], nxi = gi[SG_NX], nyi = gi[SG_NY], nzi = gi[SG_NZ];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double acc = 0.0;
+    // near-surface partners inside the support that exchange heat (no branch on
+    // the distance: the skin's pairs would mispredict)
+    int n = 0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      if (!nr[j]) continue;
       const double *gj = sg + (bigint) NSG * j;
-      if (gj[SG_S] < 0.0) continue;
+      const double *tj = tk + FixSLM::NTK * j;
       const double dx = xi - xx[3 * j], dy = yi - xx[3 * j + 1], dz = zi - xx[3 * j + 2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cut2) continue;
-      double nx = gi[SG_NX] + gj[SG_NX], ny = gi[SG_NY] + gj[SG_NY], nz = gi[SG_NZ] + gj[SG_NZ];
+      const double Tj = tj[FixSLM::TK_T], kj = tj[FixSLM::TK_K];
+      sj[n] = j;
+      sdx[n] = dx;
+      sdy[n] = dy;
+      sdz[n] = dz;
+      srsq[n] = rsq;
+      snx[n] = nxi + gj[SG_NX];
+      sny[n] = nyi + gj[SG_NY];
+      snz[n] = nzi + gj[SG_NZ];
+      ssn[n] = si + gj[SG_S];
+      stj[n] = Tj;
+      skj[n] = kj;
+      n += (rsq < cut2) & (Tj != Ti) & (kj != 0.0);
+    }
+    // the image distance: r'^2 = r^2 - (r.n)^2 + (s_i + s_j)^2 along the mean
+    // normal; normals more than 120 degrees apart (the faces of a thin sheet)
+    // have no common plane
+    for (int k = 0; k < n; k++) {
+      const double nx = snx[k], ny = sny[k], nz = snz[k];
       const double nl = std::sqrt(nx * nx + ny * ny + nz * nz);
-      // normals more than 120 degrees apart (the faces of a thin sheet): no common plane
-      if (!(nl > 1.0)) continue;
-      const double rn = (dx * nx + dy * ny + dz * nz) / nl, sn = gi[SG_S] + gj[SG_S];
-      const double isq = rsq - rn * rn + sn * sn;
-      if (isq >= cut2) continue;
+      const double rn = (sdx[k] * nx + sdy[k] * ny + sdz[k] * nz) / nl, sn = ssn[k];
+      const double isq = srsq[k] - rn * rn + sn * sn;
+      sisq[k] = isq;
+      skeep[k] = (nl > 1.0) & (isq < cut2);
+    }
+    int m = 0;
+    for (int k = 0; k < n; k++) {
+      sj[m] = sj[k];
+      sisq[m] = sisq[k];
+      stj[m] = stj[k];
+      skj[m] = skj[k];
+      m += skeep[k] != 0.0;
+    }
+    n = m;
+    for (int k = 0; k < n; k++) {
+      const double isq = sisq[k], kj = skj[k];
+      const double r = std::sqrt(isq);
+      sgk[k] = 4.0 * ki * kj * (Ti - stj[k]) * r * kern.dwdr(r) / ((ki + kj) * (isq + eta2));
+    }
+    double acc = 0.0;
+    for (int k = 0; k < n; k++) {
+      const int j = static_cast<int>(sj[k]);
       const double *tj = tk + FixSLM::NTK * j;
-      const double kj = tj[FixSLM::TK_K];
-      const double ri = std::sqrt(isq);
-      const double g = 4.0 * ki * kj * (Ti - tj[FixSLM::TK_T]) * ri * kern.dwdr(ri) /
-          ((ki + kj) * (isq + eta2));
+      const double g = sgk[k];
       acc += g * tj[FixSLM::TK_VOL];
       if (newton_pair || j < nlocal) dHdt[j] -= g * Vi * tj[FixSLM::TK_IRHO];
     }

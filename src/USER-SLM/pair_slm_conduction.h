@@ -44,10 +44,11 @@ class PairSLMConduction : public PairSLM {
   int image;                                  // mirror images at free surfaces
   double *rowmem, *row;    // row: NROW per owned + ghost atom, aligned in rowmem
   double *sg;              // NSG per owned + ghost atom
+  std::vector<unsigned char> near;    // per owned + ghost atom: sg depth >= 0
   int ncs;                 // colour sums per atom in the reverse exchange
   int nmax;
-  enum { NSCR = 9 };
-  SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval)
+  enum { NSCR = 9, NIMG = 14 };
+  SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval), NIMG (images)
   void images();
   void loop(int tens);    // the eval variant for the step
   template <int IMAGE, int TENSILE> SLM_INLINE void eval();
