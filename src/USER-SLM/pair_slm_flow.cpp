@@ -177,11 +177,13 @@ void PairSLMFlow::compute(int eflag, int vflag)
   // cold rows: the general loop and diffusion read them, the wall pass too (on a
   // liquid-only rank it still reads the phases)
   if (general || delta > 0.0 || mixed) {
+    if (liq.size() < static_cast<size_t>(nall)) liq.resize(nall);
     for (int i = 0; i < nall; i++) {
       double *c = cold + (bigint) NQ * i;
       const int t = type[i];
       if (!hub->has_material(t)) {
         for (int k = 0; k < NQ; k++) c[k] = 0.0;
+        liq[i] = 0;
         continue;
       }
       const SLM::Material &m = hub->material(t);
@@ -189,6 +191,7 @@ void PairSLMFlow::compute(int eflag, int vflag)
       c[Q_MU] = m.mu;
       c[Q_RHO] = state[i][FixSLM::COL_RHOE];
       c[Q_LIQ] = state[i][FixSLM::COL_PHASE];
+      liq[i] = c[Q_LIQ] > 0.5;
       c[Q_EPS] = row[(bigint) NROW * i + R_P] / (m.sound * m.sound);
       c[Q_C] = m.sound;
     }
@@ -273,6 +276,7 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
   double *const sdy = sdx + jmax, *const sdz = sdy + jmax;
   double *const srsq = sdz + jmax, *const sr = srsq + jmax, *const sa = sr + jmax;
   double *const sj = sa + jmax;    // j, as a double (exact below 2^53)
+  const unsigned char *const lq = liq.data();    // Q_LIQ > 0.5, a byte per atom
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -280,7 +284,7 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
     const double *const qi = qw + (bigint) NQ * i;
     const double Vi = ri[R_VOL];
     if (GENERAL && Vi == 0.0) continue;    // no material
-    const bool liqi = GENERAL ? qi[Q_LIQ] > 0.5 : true;
+    const bool liqi = GENERAL ? lq[i] != 0 : true;
     const double xi = ri[R_X], yi = ri[R_Y], zi = ri[R_Z];
     const double vxi = ri[R_VX], vyi = ri[R_VY], vzi = ri[R_VZ];
     const double Pi = ri[R_P];
@@ -297,12 +301,11 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
     int n = 0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      // solid-solid: nothing moves (the byte, not j's rows: most of a powder
+      // bed's pairs end here)
+      if (GENERAL && !liqi && !lq[j]) continue;
       const double *const rj = rw + (bigint) NROW * j;
-      if (GENERAL) {
-        const double *const qj = qw + (bigint) NQ * j;
-        if (!liqi && !(qj[Q_LIQ] > 0.5)) continue;    // solid-solid: nothing moves
-        if (rj[R_VOL] == 0.0) continue;
-      }
+      if (GENERAL && rj[R_VOL] == 0.0) continue;
       const double dx = xi - rj[R_X], dy = yi - rj[R_Y], dz = zi - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;
       sdx[n] = dx;
@@ -328,7 +331,7 @@ template <int GENERAL, int DIFF> void PairSLMFlow::eval(double mu)
       const int j = static_cast<int>(sj[k]);
       double *const rj = rw + (bigint) NROW * j;
       const double *const qj = qw + (bigint) NQ * j;
-      const bool liqj = GENERAL ? qj[Q_LIQ] > 0.5 : true;
+      const bool liqj = GENERAL ? lq[j] != 0 : true;
       const double dx = sdx[k], dy = sdy[k], dz = sdz[k];
       const double rsq = srsq[k], r = sr[k];
       const double Vj = rj[R_VOL];
@@ -402,18 +405,20 @@ SLM_HOT void PairSLMFlow::wall_pass(int nlocal, int newton_pair)
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  const unsigned char *const lq = liq.data();
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const double *ri = row + (bigint) NROW * i;
     if (ri[R_VOL] == 0.0) continue;
-    const bool liqi = cold[(bigint) NQ * i + Q_LIQ] > 0.5;
+    const bool liqi = lq[i] != 0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      // the phases from a byte per atom: j's rows only for liquid-solid pairs
+      if ((lq[j] != 0) == liqi) continue;
       const double *rj = row + (bigint) NROW * j;
-      const bool liqj = cold[(bigint) NQ * j + Q_LIQ] > 0.5;
-      if (liqi == liqj || rj[R_VOL] == 0.0) continue;
+      if (rj[R_VOL] == 0.0) continue;
       const double dx = ri[R_X] - rj[R_X], dy = ri[R_Y] - rj[R_Y], dz = ri[R_Z] - rj[R_Z];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cut2) continue;

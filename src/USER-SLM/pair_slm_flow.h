@@ -14,6 +14,8 @@
 #include "pair_slm.h"
 #include "slm_rows.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairSLMFlow : public PairSLM {
@@ -44,6 +46,7 @@ class PairSLMFlow : public PairSLM {
  protected:
   double *rowmem, *coldmem;    // allocations behind the aligned row and cold
   double *row, *cold;
+  std::vector<unsigned char> liq;    // per owned + ghost atom: cold Q_LIQ > 0.5
   double **ws;
   double delta;    // density diffusion coefficient (0: off)
   int wall_floor;  // 1: wall pressures below 0 are set to 0 (keyword wall_pressure)
