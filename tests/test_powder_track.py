@@ -307,9 +307,21 @@ def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):
 def test_pieces_wall_time_sums_the_logs(tmp_path):
     """The wall time of a run in pieces: LAMMPS's totals of log.track and the kept
     log.track.N summed (1:02:03 + 0:00:07 = 3730 s); a killed piece's log without a
-    total adds nothing; no log at all gives None."""
+    total and without the thermo `cpu` column adds nothing; one with it adds its
+    finished runs' loop times and the elapsed time of the run it was killed in
+    (100.5 + 12.25 s); no log at all gives None."""
     assert powder_track.pieces_wall_time(tmp_path) is None
     (tmp_path / "log.track.1").write_text("LAMMPS\nLoop time\nTotal wall time: 1:02:03\n")
     (tmp_path / "log.track.2").write_text("LAMMPS\nStep Time\n  100 1e-6\n")
     (tmp_path / "log.track").write_text("LAMMPS\nTotal wall time: 0:00:07\n")
     assert powder_track.pieces_wall_time(tmp_path) == 3730
+    (tmp_path / "log.track.3").write_text(
+        "LAMMPS\n   Step Time CPU\n  0 0 0\n  100 1e-6 100.2\n"
+        "Loop time of 100.5 on 2 procs for 100 steps with 10 atoms\n\n"
+        "   Step Time CPU\n  100 1e-6 0\n  200 2e-6 12.25\n")
+    assert powder_track.pieces_wall_time(tmp_path) == 3730 + 100.5 + 12.25
+    # the same piece killed between its two runs: the loop time alone
+    (tmp_path / "log.track.3").write_text(
+        "LAMMPS\n   Step Time CPU\n  0 0 0\n  100 1e-6 100.2\n"
+        "Loop time of 100.5 on 2 procs for 100 steps with 10 atoms\n")
+    assert powder_track.pieces_wall_time(tmp_path) == 3730 + 100.5

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, continuation, last_step, read_dump, read_history, read_thermo, run_deck
+from ..run import EXAMPLES, LammpsError, continuation, last_step, read_dump, read_history, read_thermo, run_deck
 
 NAME = "powder_track"
 DESCRIPTION = "laser track (150 W, 0.7 m/s) over a powder layer: track width, depth, melted powder"
@@ -26,8 +26,8 @@ RESOLUTIONS = {"ci": {"dx": 10e-6, "powder": "uniform", "cs": 20},
                "ci_range": {"dx": 8e-6, "powder": "range"},
                "medium": {"dx": 5e-6, "powder": "uniform"},
                "medium_range": {"dx": 5e-6, "powder": "range"},
-               "paper": {"dx": 2e-6, "powder": "uniform"},
-               "paper_range": {"dx": 2e-6, "powder": "range"}}
+               "paper": {"dx": 2e-6, "powder": "uniform", "skin": 0.5},
+               "paper_range": {"dx": 2e-6, "powder": "range", "skin": 0.5}}
 R_LASER, SPEED, X0 = 0.03e-3, 0.7, 0.0
 SNAPSHOTS_US = (200, 400, 700)
 HIST_COLUMNS = ["time", "Tmax", "liquid_mass", "laser_power", "loss_power", "dH",
@@ -302,16 +302,30 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
 
 
 def pieces_wall_time(outdir):
-    """Sum of LAMMPS's "Total wall time" over the logs of all pieces of a run
-    (log.track and the kept log.track.1, .2, ...); a killed piece, which wrote no
-    total, counts as nothing, so this is a lower bound then (None without any)."""
+    """Sum of the wall times of all pieces of a run (log.track and the kept
+    log.track.1, .2, ...): LAMMPS's "Total wall time" of each log; for a killed piece,
+    which wrote no total, its runs' loop times plus the elapsed time (thermo `cpu`)
+    of the run it was killed in, so setup times are missing then (a lower bound;
+    None without any log)."""
     total, found = 0.0, False
     for p in Path(outdir).glob("log.track*"):
-        for line in p.read_text(errors="replace").splitlines():
-            if line.startswith("Total wall time:"):
-                h, mi, se = (int(v) for v in line.split()[-1].split(":"))
-                total += 3600 * h + 60 * mi + se
-                found = True
+        text = p.read_text(errors="replace")
+        hms = re.findall(r"^Total wall time: (\d+):(\d+):(\d+)", text, re.M)
+        if hms:
+            total += sum(3600 * int(h) + 60 * int(mi) + int(se) for h, mi, se in hms)
+            found = True
+            continue
+        loops = [float(v) for v in re.findall(r"^Loop time of (\S+)", text, re.M)]
+        try:
+            th = read_thermo(p)
+        except LammpsError:
+            th = {}
+        # the run it was killed in: its thermo rows follow the last "Loop time"
+        tail = text.rsplit("Loop time of", 1)[-1] if loops else text
+        unfinished = "CPU" in th and len(th["CPU"]) and re.search(r"^\s*Step\s", tail, re.M)
+        if loops or unfinished:
+            total += sum(loops) + (float(th["CPU"][-1]) if unfinished else 0.0)
+            found = True
     return total if found else None
 
 
