@@ -3,6 +3,8 @@ a constructed track, and the coarse variant's physical invariants."""
 
 from pathlib import Path
 
+import re
+
 import numpy as np
 import pytest
 
@@ -238,6 +240,40 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     assert mb["steps"] == ma["steps"]
     for k in ("t_end_s", "powder_melted_fraction", "laser_energy_J", "Tmax_peak_K"):
         assert mb[k] == pytest.approx(ma[k], rel=1e-9), k
+
+
+def test_powder_track_does_not_depend_on_the_skin(tmp_path):
+    """The deck's `skin` (neighbour skin, in dx) changes which pairs the lists hold
+    beyond the kernel's support and which of a pair's two periodic images a list
+    holds, never the physics: the CI variant to 20 us on 1 rank with skins 0.1 and
+    0.6 dx (the melt has started; 58 steps) gives the same history to the print's
+    precision (1e-10) and the same particles to 1e-11 (the sums' order: round-off,
+    1e-15). Before the image distance of pair slm/conduction was bounded below by the
+    pair's distance, lattice pairs exactly at the support (kept or not by the
+    round-off of a periodic image) exchanged heat through their images, and the
+    temperatures differed by 7e-8. Later the runs part, as any two whose round-off
+    differs do, once a particle crosses a discrete test (the top of a laser column)."""
+    from lammps_slm import powder
+    from lammps_slm.run import read_dump, read_history
+    ok, why = powder.has_granular()
+    if not ok:
+        pytest.skip(why)
+    runs = {s: powder_track.run(resolution="ci", np_ranks=1, outdir=tmp_path / f"s{s}",
+                                plot=False, tend=20e-6, skin=s) for s in (0.1, 0.6)}
+    logs = {s: (tmp_path / f"s{s}" / "log.track").read_text() for s in runs}
+    builds = {s: int(re.findall(r"Neighbor list builds = (\d+)", logs[s])[-1]) for s in runs}
+    assert builds[0.6] < builds[0.1]    # the skins did differ
+    ha, hb = (read_history(tmp_path / f"s{s}" / "track.dump.hist") for s in runs)
+    assert ha.shape == hb.shape and ha[-1, 2] > 0.0    # liquid
+    scale = np.abs(ha).max(axis=0) + 1e-300
+    scale[9] = scale[6]    # the energy residual: round-off of the deposited energy
+    assert np.all(np.abs(hb - ha) <= 1e-9 * scale)
+    sa, sb = (read_dump(tmp_path / f"s{s}" / "track.dump.20us")[-1][1] for s in runs)
+    ia, ib = np.argsort(sa["id"]), np.argsort(sb["id"])
+    for c in ("x", "y", "z"):
+        assert np.max(np.abs(sa[c][ia] - sb[c][ib])) <= 1e-11 * 10e-6, c
+    T = sa["f_hub[2]"][ia]
+    assert np.max(np.abs(T - sb["f_hub[2]"][ib])) <= 1e-11 * T.max()
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -359,13 +359,17 @@ SLM_HOT void PairSLMConduction::images()
       n += (rsq < cut2) & (Tj != Ti) & (kj != 0.0);
     }
     // the image distance: r'^2 = r^2 - (r.n)^2 + (s_i + s_j)^2 along the mean
-    // normal; normals more than 120 degrees apart (the faces of a thin sheet)
-    // have no common plane
+    // normal, never below r^2: where the depths are shorter than the pair's
+    // separation along n (curved surfaces, grains) the mirror image would come
+    // closer than j itself, and a pair just outside the support (on a lattice,
+    // exactly at it, kept or not by round-off) would exchange heat through its
+    // image; normals more than 120 degrees apart (the faces of a thin sheet) have
+    // no common plane
     for (int k = 0; k < n; k++) {
       const double nx = snx[k], ny = sny[k], nz = snz[k];
       const double nl = std::sqrt(nx * nx + ny * ny + nz * nz);
       const double rn = (sdx[k] * nx + sdy[k] * ny + sdz[k] * nz) / nl, sn = ssn[k];
-      const double isq = srsq[k] - rn * rn + sn * sn;
+      const double isq = std::max(srsq[k], srsq[k] - rn * rn + sn * sn);
       sisq[k] = isq;
       skeep[k] = (nl > 1.0) & (isq < cut2);
     }
