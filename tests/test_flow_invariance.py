@@ -94,7 +94,7 @@ def test_flow_restart_continues_exactly(tmp_path, np_):
 @pytest.mark.mpi
 @pytest.mark.xfail(strict=True, reason="known limitation: without density diffusion the "
                    "last liquid particles of the refreezing pool rattle in their solid "
-                   "pocket (density noise +-8 %, 1-2 m/s) until four of them escape at "
+                   "pocket (density noise +-10 %, 1-2 m/s) until four of them escape at "
                    "the free surface and leave the box (Lost atoms, step 3500)")
 def test_phase_switching_without_density_diffusion(tmp_path):
     """The same melt and refreeze without density diffusion. It failed with the plain
