@@ -1,9 +1,8 @@
 """Laser track over a powder layer (SPEC 3.4, issue 6): the melt-track measurement on
 a constructed track, and the coarse variant's physical invariants."""
 
-from pathlib import Path
-
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -258,17 +257,19 @@ def test_powder_track_does_not_depend_on_the_skin(tmp_path):
     ok, why = powder.has_granular()
     if not ok:
         pytest.skip(why)
-    runs = {s: powder_track.run(resolution="ci", np_ranks=1, outdir=tmp_path / f"s{s}",
-                                plot=False, tend=20e-6, skin=s) for s in (0.1, 0.6)}
-    logs = {s: (tmp_path / f"s{s}" / "log.track").read_text() for s in runs}
-    builds = {s: int(re.findall(r"Neighbor list builds = (\d+)", logs[s])[-1]) for s in runs}
-    assert builds[0.6] < builds[0.1]    # the skins did differ
-    ha, hb = (read_history(tmp_path / f"s{s}" / "track.dump.hist") for s in runs)
+    skins = (0.1, 0.6)
+    for s in skins:
+        powder_track.run(resolution="ci", np_ranks=1, outdir=tmp_path / f"s{s}", plot=False,
+                         tend=20e-6, skin=s)
+    builds = [int(re.findall(r"Neighbor list builds = (\d+)",
+                             (tmp_path / f"s{s}" / "log.track").read_text())[-1]) for s in skins]
+    assert builds[1] < builds[0]    # the skins did differ
+    ha, hb = (read_history(tmp_path / f"s{s}" / "track.dump.hist") for s in skins)
     assert ha.shape == hb.shape and ha[-1, 2] > 0.0    # liquid
     scale = np.abs(ha).max(axis=0) + 1e-300
     scale[9] = scale[6]    # the energy residual: round-off of the deposited energy
     assert np.all(np.abs(hb - ha) <= 1e-9 * scale)
-    sa, sb = (read_dump(tmp_path / f"s{s}" / "track.dump.20us")[-1][1] for s in runs)
+    sa, sb = (read_dump(tmp_path / f"s{s}" / "track.dump.20us")[-1][1] for s in skins)
     ia, ib = np.argsort(sa["id"]), np.argsort(sb["id"])
     for c in ("x", "y", "z"):
         assert np.max(np.abs(sa[c][ia] - sb[c][ib])) <= 1e-11 * 10e-6, c

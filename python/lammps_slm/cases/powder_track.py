@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, LammpsError, continuation, last_step, read_dump, read_history, read_thermo, run_deck
+from ..run import EXAMPLES, continuation, last_step, read_dump, read_history, read_thermo, run_deck
 
 NAME = "powder_track"
 DESCRIPTION = "laser track (150 W, 0.7 m/s) over a powder layer: track width, depth, melted powder"
@@ -304,9 +304,9 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
 def pieces_wall_time(outdir):
     """Sum of the wall times of all pieces of a run (log.track and the kept
     log.track.1, .2, ...): LAMMPS's "Total wall time" of each log; for a killed piece,
-    which wrote no total, its runs' loop times plus the elapsed time (thermo `cpu`)
-    of the run it was killed in, so setup times are missing then (a lower bound;
-    None without any log)."""
+    which wrote no total, its runs' loop times plus the last elapsed time (thermo
+    `cpu`) of the run it was killed in, so setup times are missing then (a lower
+    bound; None without any log that gives a time)."""
     total, found = 0.0, False
     for p in Path(outdir).glob("log.track*"):
         text = p.read_text(errors="replace")
@@ -315,16 +315,22 @@ def pieces_wall_time(outdir):
             total += sum(3600 * int(h) + 60 * int(mi) + int(se) for h, mi, se in hms)
             found = True
             continue
-        loops = [float(v) for v in re.findall(r"^Loop time of (\S+)", text, re.M)]
-        try:
-            th = read_thermo(p)
-        except LammpsError:
-            th = {}
-        # the run it was killed in: its thermo rows follow the last "Loop time"
-        tail = text.rsplit("Loop time of", 1)[-1] if loops else text
-        unfinished = "CPU" in th and len(th["CPU"]) and re.search(r"^\s*Step\s", tail, re.M)
-        if loops or unfinished:
-            total += sum(loops) + (float(th["CPU"][-1]) if unfinished else 0.0)
+        # one pass: the finished runs' loop times, and the CPU column of the run after
+        loops, cpu, col, ncol = [], None, None, 0
+        for line in text.splitlines():
+            w = line.split()
+            if w[:1] == ["Step"]:
+                col, ncol, cpu = (w.index("CPU") if "CPU" in w else None), len(w), None
+            elif w[:2] == ["Loop", "time"]:
+                loops.append(float(w[3]))
+                col = cpu = None
+            elif col is not None and len(w) == ncol:
+                try:
+                    cpu = float(w[col])
+                except ValueError:
+                    pass
+        if loops or cpu is not None:
+            total += sum(loops) + (cpu or 0.0)
             found = True
     return total if found else None
 
