@@ -199,6 +199,28 @@ def test_read_history_supersedes_a_killed_runs_rows(tmp_path):
     assert continuation(tmp_path, "x", "log.x", {"dx": 1}) == {"dx": 1}
 
 
+def test_restart_latest_skips_a_half_written_file(tmp_path):
+    """A run killed while writing a restart file leaves the newest file half written:
+    restart=latest then continues from the other one, and fails, naming both, if
+    neither reads."""
+    import os
+    from lammps_slm.run import LammpsError, continuation, run_deck
+    deck = tmp_path / "in.r"
+    deck.write_text("units si\natom_style sph\nregion b block 0 4 0 4 0 4\n"
+                    "create_box 1 b\nlattice sc 1.0\ncreate_atoms 1 box\nmass 1 1.0\n"
+                    "restart 1 x.restart.a x.restart.b\nrun 2\n")
+    run_deck(deck, cwd=tmp_path)
+    a, b = tmp_path / "x.restart.a", tmp_path / "x.restart.b"
+    os.utime(a, (1e9, 1e9))       # .b the newer, as after an even number of writes
+    assert continuation(tmp_path, "x", "log.x", {"restart": "latest"})["restart"] == "x.restart.b"
+    b.write_bytes(b.read_bytes()[: b.stat().st_size // 2])
+    assert continuation(tmp_path, "x", "log.x", {"restart": "latest"})["restart"] == "x.restart.a"
+    a.write_bytes(a.read_bytes()[:100])
+    with pytest.raises(LammpsError) as err:
+        continuation(tmp_path, "x", "log.x", {"restart": "latest"})
+    assert all(f"x.restart.{k} does not read (ERROR: " in str(err.value) for k in "ab")
+
+
 @pytest.mark.mpi
 def test_powder_track_continues_from_a_killed_run(tmp_path):
     """A long run in pieces: the CI variant to 40 us on 2 ranks with restart files every

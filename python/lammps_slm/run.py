@@ -127,8 +127,9 @@ def read_dump(path):
 def continuation(outdir, out, log, deck_vars):
     """deck_vars for the next piece of a run in outdir. Given a restart, the earlier
     pieces' log LOG is kept as LOG.1, LOG.2, ... (the first free); restart=latest
-    becomes the newer of the deck's two restart files OUT.restart.a/.b (the other may
-    be half written if the run was killed while writing it)."""
+    becomes the newest of the deck's two restart files OUT.restart.a/.b that LAMMPS
+    reads: a run killed while writing one leaves that file, the newest, half written,
+    so each is tried with read_restart first (1-2 s for the paper's 570 000 particles)."""
     outdir = Path(outdir)
     if "restart" not in deck_vars:
         return deck_vars
@@ -142,7 +143,27 @@ def continuation(outdir, out, log, deck_vars):
     files = [p for p in (outdir / f"{out}.restart.a", outdir / f"{out}.restart.b") if p.is_file()]
     if not files:
         raise FileNotFoundError(f"restart=latest: no {out}.restart.a or .b in {outdir}")
-    return dict(deck_vars, restart=max(files, key=lambda p: p.stat().st_mtime).name)
+    errors = []
+    for f in sorted(files, key=lambda p: p.stat().st_mtime, reverse=True):
+        why = restart_error(f)
+        if why is None:
+            if errors:
+                print(f"restart=latest: {errors[0]}; continuing from {f.name}", file=sys.stderr)
+            return dict(deck_vars, restart=f.name)
+        errors.append(f"{f.name} does not read ({why})")
+    raise LammpsError("restart=latest: " + "; ".join(errors))
+
+
+def restart_error(path):
+    """None if LAMMPS reads the restart file at path, else its error message."""
+    cmd = lmp_command(1) + ["-log", "none", "-echo", "none", "-nocite"]
+    proc = subprocess.run(cmd, input=f"read_restart {Path(path).resolve()}\n",
+                          env=lmp_env(wrapper=is_wrapper(cmd)), capture_output=True, text=True)
+    text = proc.stdout + proc.stderr
+    if proc.returncode == 0 and "ERROR" not in text:
+        return None
+    err = [ln.strip() for ln in text.splitlines() if "ERROR" in ln]
+    return err[0] if err else f"exit {proc.returncode}"
 
 
 def last_step(log, thermo):

@@ -294,7 +294,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
                         headroom=GEOMETRY["layer"])
     layer.write_data(outdir / "powder.data")
     layer.write_json(outdir / "powder.json")
-    # a piece of a long run: --var restart=latest continues from the newer restart file
+    # a piece of a long run: --var restart=latest continues from the newer restart file that reads
     cfg = continuation(outdir, "track.dump", "log.track", cfg)
     wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
                          cwd=outdir, log="log.track", progress=progress)
