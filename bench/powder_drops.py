@@ -1,7 +1,9 @@
 """Drops thrown off the powder track (doc/verification.md, "What throws the drops").
 
 Snapshots (the deck's write_dump at 0.2/0.4/0.7 ms): the pool and the detached drops,
-their speeds and compression rho/rho0(T) - 1 (lammps_slm.cases.powder_track.drop_stats):
+their speeds and compression rho/rho0(T) - 1 (lammps_slm.cases.powder_track.drop_stats),
+and the pool's flow: the mean velocity of 10 um cubes against the particles' deviation
+from it (powder_track.pool_flow):
 
     python bench/powder_drops.py --dx 5e-6 RUN/track.dump.200us RUN/track.dump.400us
 
@@ -63,6 +65,11 @@ def main(argv=None):
             print(f"  {w}: rho/rho0-1 median {s[f'{w}_compression_median']:+.4f} p90 "
                   f"{s[f'{w}_compression_p90']:+.4f} max {s[f'{w}_compression_max']:+.4f};"
                   f" speed median {s[f'{w}_speed_median']:.2f} max {s[f'{w}_speed_max']:.2f} m/s")
+        f = powder_track.pool_flow(fr, a.dx)
+        if f["cells"]:
+            print(f"  pool flow in {f['cells']} cubes of 10 um: mean velocity median "
+                  f"{f['coherent_median']:.2f} p90 {f['coherent_p90']:.2f}, fluctuation about it "
+                  f"median {f['fluctuation_median']:.2f} p90 {f['fluctuation_p90']:.2f} m/s")
     if a.fast:
         for step, n, rows in fast_clusters(a.fast, a.dx, a.every):
             print(f"step {step} fast {n}: " + "; ".join(

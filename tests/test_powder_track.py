@@ -342,6 +342,31 @@ def test_drop_stats_of_a_constructed_snapshot():
     assert abs(s["pool_compression_max"] - 0.01) < 1e-12 and s["pool_speed_max"] == 0.0
 
 
+def test_pool_flow_of_a_constructed_snapshot():
+    """A pool layer on a solid slab moving at 1 m/s along x, with vy = +-0.2 m/s
+    alternating in x: in cubes of 2 dx the mean velocity is the 1 m/s and every
+    particle deviates from it by 0.2 m/s; the detached drop above (5 m/s) is not
+    the pool's."""
+    dx = 5e-6
+    g = (np.arange(10) + 0.5) * dx
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    slab = [np.c_[X.ravel(), Y.ravel(), np.full(X.size, z)] for z in (-1.5 * dx, -0.5 * dx)]
+    pool = np.c_[X.ravel(), Y.ravel(), np.full(X.size, 0.5 * dx)]
+    drop = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)]) * dx + 6 * dx
+    pts = np.vstack(slab + [pool, drop])
+    n_s, n_p, n_d = 2 * X.size, X.size, len(drop)
+    wiggle = 0.2 * (-1.0) ** np.arange(10)[:, None].repeat(10, axis=1).ravel()
+    frame = {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2],
+             "f_hub[3]": np.r_[np.zeros(n_s), np.ones(n_p + n_d)],
+             "vx": np.r_[np.zeros(n_s), np.ones(n_p), np.full(n_d, 5.0)],
+             "vy": np.r_[np.zeros(n_s), wiggle, np.zeros(n_d)], "vz": np.zeros(len(pts))}
+    f = powder_track.pool_flow(frame, dx, cell=2 * dx, min_count=4)
+    assert f["cells"] == 25
+    for q in ("median", "p90"):
+        assert abs(f[f"coherent_{q}"] - 1.0) < 1e-12
+        assert abs(f[f"fluctuation_{q}"] - 0.2) < 1e-12
+
+
 def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):
     """bench/powder_drops.py --fast: a dump_modify thresh dump whose first frame holds
     no atom, then a free pair of particles with opposite forces plus gravity: one

@@ -188,17 +188,47 @@ def _clusters(points, dx):
     return connected_components(graph, directed=False)
 
 
+def _pool_and_drops(frame, dx):
+    """Masks of a snapshot's liquid (f_L > 1/2) in clusters (1.5 dx) that hold a solid
+    particle, the pool, and in liquid-only clusters, the detached drops; the cluster
+    label of every particle."""
+    x = np.c_[frame["x"], frame["y"], frame["z"]]
+    liquid = frame["f_hub[3]"] > 0.5
+    _, lab = _clusters(x, dx)
+    drop = liquid & ~np.isin(lab, np.unique(lab[~liquid]))
+    return liquid & ~drop, drop, lab
+
+
+def pool_flow(frame, dx, cell=10e-6, min_count=8):
+    """The pool's coherent flow against its particle noise (snapshot as in drop_stats):
+    the pool's particles binned in cubes of side ``cell``; in cubes of at least
+    ``min_count`` of them, the speed of the cube's mean velocity and each particle's
+    deviation from it. Medians and 90th percentiles over those particles (m/s), and the
+    number of cubes."""
+    pool = _pool_and_drops(frame, dx)[0]
+    x = np.c_[frame["x"], frame["y"], frame["z"]][pool]
+    v = np.c_[frame["vx"], frame["vy"], frame["vz"]][pool]
+    _, inv, cnt = np.unique(np.floor(x / cell).astype(np.int64), axis=0,
+                            return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    mean = np.stack([np.bincount(inv, v[:, c]) / cnt for c in range(3)], axis=1)
+    ok = cnt[inv] >= min_count
+    coherent = np.linalg.norm(mean[inv][ok], axis=1)
+    noise = np.linalg.norm(v[ok] - mean[inv][ok], axis=1)
+    out = {"cells": int((cnt >= min_count).sum())}
+    for name, a in (("coherent", coherent), ("fluctuation", noise)):
+        out[f"{name}_median"] = float(np.median(a)) if a.size else None
+        out[f"{name}_p90"] = float(np.percentile(a, 90)) if a.size else None
+    return out
+
+
 def drop_stats(frame, dx, rho0=8020.0, beta=1.06e-5, t_ref=298.0):
     """The liquid of a snapshot (write_dump of the deck: c_rho, f_hub[2] = T,
     f_hub[3] = f_L), split into the pool (clusters of particles closer than 1.5 dx
     that hold a solid particle) and detached drops (liquid-only clusters): their count
     and size, speeds and compression rho/rho0(T) - 1, rho0(T) = rho0 [1 - beta (T - T_ref)]
     as in the deck's equation of state."""
-    x = np.c_[frame["x"], frame["y"], frame["z"]]
-    liquid = frame["f_hub[3]"] > 0.5
-    _, lab = _clusters(x, dx)
-    drop = liquid & ~np.isin(lab, np.unique(lab[~liquid]))
-    pool = liquid & ~drop
+    pool, drop, lab = _pool_and_drops(frame, dx)
     comp = frame["c_rho"] / (rho0 * (1.0 - beta * (frame["f_hub[2]"] - t_ref))) - 1.0
     speed = np.sqrt(frame["vx"] ** 2 + frame["vy"] ** 2 + frame["vz"] ** 2)
     out = {"drops": int(np.unique(lab[drop]).size), "drop_particles": int(drop.sum()),
