@@ -3,7 +3,8 @@
 Snapshots (the deck's write_dump at 0.2/0.4/0.7 ms): the pool and the detached drops,
 their speeds and compression rho/rho0(T) - 1 (lammps_slm.cases.powder_track.drop_stats),
 and the pool's flow: the mean velocity of 10 um cubes against the particles' deviation
-from it (powder_track.pool_flow):
+from it (powder_track.pool_flow); with --surface, the surface temperature along the
+track's centre line near the beam (powder_track.surface_profile):
 
     python bench/powder_drops.py --dx 5e-6 RUN/track.dump.200us RUN/track.dump.400us
 
@@ -53,9 +54,20 @@ def main(argv=None):
     ap.add_argument("--dx", type=float, required=True)
     ap.add_argument("--fast", help="a dump of the fast particles")
     ap.add_argument("--every", type=int, default=20)
+    ap.add_argument("--surface", action="store_true",
+                    help="the surface temperature along the centre line near the beam")
     a = ap.parse_args(argv)
     for p in a.snapshots:
         _, fr = read_dump(p)[-1]
+        if a.surface:
+            xb = powder_track.X0 + powder_track.SPEED * fr["time"]
+            box_y = powder_track.GEOMETRY["box"][1]
+            xr, tb, zb, g = powder_track.surface_profile(fr, a.dx, xb, 0.5 * box_y)
+            near = np.abs(xr) < 40e-6
+            print(f"{p}: surface on the centre line, x - x_beam (um): T (K) / z (um)\n  " +
+                  "  ".join(f"{u * 1e6:+.0f}:{t:.0f}/{w * 1e6:.0f}" for u, t, w in zip(xr, tb, zb)))
+            print(f"  |dT/dx| within 40 um of the beam: median {np.median(g[near]):.2e}, "
+                  f"max {g[near].max():.2e} K/m")
         s = powder_track.drop_stats(fr, a.dx)
         print(f"{p}: {s['drops']} drops ({s['drop_particles']} particles), pool "
               f"{s['pool_particles']}")

@@ -367,6 +367,26 @@ def test_pool_flow_of_a_constructed_snapshot():
         assert abs(f[f"fluctuation_{q}"] - 0.2) < 1e-12
 
 
+def test_surface_profile_of_a_constructed_snapshot():
+    """A slab of three layers whose top layer is at T = 2000 K + G x and the layers
+    below colder, with a cold particle in a column off the centre line sitting higher:
+    the profile takes each column's top particle on the centre line, so its T is the
+    top layer's, z the top's and |dT/dx| = G."""
+    dx, G = 2e-6, 5e7
+    g = (np.arange(100) + 0.5) * dx
+    X, Y = np.meshgrid(g, (np.arange(20) + 0.5) * dx, indexing="ij")
+    layers = [np.c_[X.ravel(), Y.ravel(), np.full(X.size, z)] for z in (-2 * dx, -dx, 0.0)]
+    off = np.array([[50.5 * dx, 0.5 * dx, 3 * dx]])    # |y - yc| > the half width
+    pts = np.vstack(layers + [off])
+    T = np.r_[np.full(2 * X.size, 300.0), 2000.0 + G * X.ravel(), 300.0]
+    frame = {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2], "f_hub[2]": T}
+    xr, tb, zb, grad = powder_track.surface_profile(frame, dx, x_beam=100e-6, yc=20e-6,
+                                                    behind=50e-6, ahead=50e-6)
+    assert len(xr) == 20 and np.all(zb == 0.0)
+    assert np.allclose(tb, 2000.0 + G * (xr + 100e-6), rtol=0, atol=1e-6)
+    assert np.allclose(grad, G, rtol=1e-9)
+
+
 def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):
     """bench/powder_drops.py --fast: a dump_modify thresh dump whose first frame holds
     no atom, then a free pair of particles with opposite forces plus gravity: one

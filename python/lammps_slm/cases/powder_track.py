@@ -222,6 +222,31 @@ def pool_flow(frame, dx, cell=10e-6, min_count=8):
     return out
 
 
+def surface_profile(frame, dx, x_beam, yc, half_width=10e-6, bin_width=5e-6,
+                    behind=100e-6, ahead=50e-6):
+    """The top surface along the track's centre line: the highest particle of each dx
+    column (x, y) with |y - yc| < half_width, averaged in bins of bin_width from
+    x_beam - behind to x_beam + ahead. Arrays, over the bins that hold columns: the
+    bin's mean x - x_beam, T and z of the surface, and |dT/dx| (finite differences
+    between the bins)."""
+    x, y, z, T = frame["x"], frame["y"], frame["z"], frame["f_hub[2]"]
+    col = np.c_[np.floor(x / dx), np.floor(y / dx)].astype(np.int64)
+    order = np.lexsort((-z, col[:, 1], col[:, 0]))
+    c = col[order]
+    top = order[np.r_[True, np.any(c[1:] != c[:-1], axis=1)]]
+    top = top[np.abs(y[top] - yc) < half_width]
+    edges = np.arange(x_beam - behind, x_beam + ahead + 0.5 * bin_width, bin_width)
+    k = np.digitize(x[top], edges) - 1
+    ok = (k >= 0) & (k < len(edges) - 1)
+    n = np.bincount(k[ok], minlength=len(edges) - 1)
+    has = n > 0
+    tb = np.bincount(k[ok], T[top][ok], minlength=len(n))[has] / n[has]
+    zb = np.bincount(k[ok], z[top][ok], minlength=len(n))[has] / n[has]
+    xr = np.bincount(k[ok], x[top][ok], minlength=len(n))[has] / n[has] - x_beam
+    grad = np.abs(np.gradient(tb, xr)) if len(xr) > 1 else np.zeros(len(xr))
+    return xr, tb, zb, grad
+
+
 def drop_stats(frame, dx, rho0=8020.0, beta=1.06e-5, t_ref=298.0):
     """The liquid of a snapshot (write_dump of the deck: c_rho, f_hub[2] = T,
     f_hub[3] = f_L), split into the pool (clusters of particles closer than 1.5 dx
