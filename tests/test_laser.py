@@ -207,6 +207,33 @@ def test_spot_melting_deck_continues_from_a_restart(tmp_path):
 
 
 @pytest.mark.mpi
+def test_spot_melting_deck_stops_at_its_walltime(tmp_path):
+    """`walltime` stops a piece of a long run: the CI block (dx = 25 um) to 0.3 ms on 2
+    ranks, stopped after 1 s of its run (a fraction of its steps on any machine),
+    writes spot.dump.restart.c and its end state at that time; continued from that
+    file it ends where the uninterrupted run ends (to round-off)."""
+    deck = REPO / "examples" / "spot_melting" / "in.spot_melting"
+    base = {"dx": 25e-6, "tend": 0.3e-3}
+    run_deck(deck, base, np=2, cwd=tmp_path / "a", log="log.spot")
+    run_deck(deck, dict(base, walltime="00:00:01"), np=2, cwd=tmp_path / "c", log="log.spot")
+    assert "walltime 00:00:01 reached" in (tmp_path / "c" / "log.spot").read_text()
+    stopped = read_dump(tmp_path / "c" / "spot.dump.end")[-1][1]
+    ea = read_dump(tmp_path / "a" / "spot.dump.end")[-1][1]
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "rc").write_bytes((tmp_path / "c" / "spot.dump.restart.c").read_bytes())
+    run_deck(deck, dict(base, restart="rc"), np=2, cwd=tmp_path / "d", log="log.spot")
+    hc = np.loadtxt(tmp_path / "c" / "spot.dump.hist")
+    ha = np.loadtxt(tmp_path / "a" / "spot.dump.hist")
+    assert 0 < hc[-1, 0] < ha[-1, 0]    # it did stop early
+    assert not np.array_equal(stopped["x"], ea["x"])
+    ed = read_dump(tmp_path / "d" / "spot.dump.end")[-1][1]
+    assert np.array_equal(ea["id"], ed["id"])
+    for c in ("x", "y", "z"):
+        assert np.max(np.abs(ea[c] - ed[c])) <= 1e-12 * 1.2e-3
+    assert np.max(np.abs(ea["f_hub[2]"] - ed["f_hub[2]"])) <= 1e-10 * np.max(ea["f_hub[2]"])
+
+
+@pytest.mark.mpi
 @pytest.mark.verification
 def test_spot_melting_short(tmp_path):
     """SPEC 3.3 at dx = 25 um on 2 ranks, the first 1.2 ms of the pulse (the full

@@ -228,7 +228,8 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     killed after the end, and continued with restart=latest (the newer, .b). The
     continuation's appended history supersedes the rows after step 120, so the
     history read back, the 40 us snapshot and the metrics are the uninterrupted run's
-    to round-off; the continuation runs only the steps after 120."""
+    to round-off; the continuation runs only the steps after 120. The same for a piece
+    that the deck's walltime stopped."""
     import os
     import shutil
     from lammps_slm import powder
@@ -261,6 +262,23 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     assert mb["steps"] == ma["steps"]
     for k in ("t_end_s", "powder_melted_fraction", "laser_energy_J", "Tmax_peak_K"):
         assert mb[k] == pytest.approx(ma[k], rel=1e-9), k
+
+    # a piece stopped by the deck's walltime (1 s of the runs, a fraction of the run's
+    # 140 steps on any machine) writes .restart.c and a snapshot at its time; the
+    # continuation from it (restart=latest: the only file) is the uninterrupted run
+    c = tmp_path / "c"
+    rc = powder_track.run(resolution="ci", np_ranks=2, outdir=c, plot=False, tend=40e-6,
+                          walltime="00:00:01")
+    assert (c / "track.dump.restart.c").is_file() and "walltime 00:00:01 reached" in \
+        (c / "log.track").read_text()
+    assert 0 < rc["metrics"]["steps"] < ma["steps"] and rc["metrics"]["t_end_s"] < 40e-6
+    rc = powder_track.run(resolution="ci", np_ranks=2, outdir=c, plot=False, tend=40e-6,
+                          restart="latest")
+    hc = read_history(c / "track.dump.hist")
+    assert hc.shape == ha.shape and np.all(np.abs(hc - ha) <= 1e-9 * scale)
+    sc = read_dump(c / "track.dump.40us")[-1][1]
+    assert np.max(np.abs(sa["f_hub[2]"] - sc["f_hub[2]"])) <= 1e-10 * np.max(sa["f_hub[2]"])
+    assert rc["metrics"]["steps"] == ma["steps"]
 
 
 def test_powder_track_does_not_depend_on_the_skin(tmp_path):

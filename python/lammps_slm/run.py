@@ -127,9 +127,10 @@ def read_dump(path):
 def continuation(outdir, out, log, deck_vars):
     """deck_vars for the next piece of a run in outdir. Given a restart, the earlier
     pieces' log LOG is kept as LOG.1, LOG.2, ... (the first free); restart=latest
-    becomes the newest of the deck's two restart files OUT.restart.a/.b that LAMMPS
-    reads: a run killed while writing one leaves that file, the newest, half written,
-    so each is tried with read_restart first (1-2 s for the paper's 570 000 particles)."""
+    becomes the newest of the deck's restart files OUT.restart.a/.b (every N steps) and
+    .c (where the deck's walltime stopped a piece) that LAMMPS reads: a run killed while
+    writing one leaves that file, the newest, half written, so each is tried with
+    read_restart first (1-2 s for the paper's 570 000 particles)."""
     outdir = Path(outdir)
     if "restart" not in deck_vars:
         return deck_vars
@@ -140,9 +141,10 @@ def continuation(outdir, out, log, deck_vars):
         (outdir / log).rename(outdir / f"{log}.{k}")
     if deck_vars["restart"] != "latest":
         return deck_vars
-    files = [p for p in (outdir / f"{out}.restart.a", outdir / f"{out}.restart.b") if p.is_file()]
+    files = [outdir / f"{out}.restart.{k}" for k in "abc"]
+    files = [p for p in files if p.is_file()]
     if not files:
-        raise FileNotFoundError(f"restart=latest: no {out}.restart.a or .b in {outdir}")
+        raise FileNotFoundError(f"restart=latest: no {out}.restart.a, .b or .c in {outdir}")
     errors = []
     for f in sorted(files, key=lambda p: p.stat().st_mtime, reverse=True):
         why = restart_error(f)
@@ -167,11 +169,22 @@ def restart_error(path):
 
 
 def last_step(log, thermo):
-    """The last time step of a run: a run stopped by fix halt ends between two thermo
-    lines, and its log names the step ("... met on step N")."""
+    """The last time step of a run: a run stopped by fix halt or by the timer's timeout
+    ends between two thermo lines. Fix halt names the step ("... met on step N"); a
+    finished run's "Loop time ... for N steps" gives it from the run's first step."""
     import re
-    steps = [int(n) for n in re.findall(r"met on step (\d+)", Path(log).read_text())]
-    return max([int(thermo["Step"][-1])] + steps)
+    text = Path(log).read_text()
+    steps = [int(thermo["Step"][-1])] + [int(n) for n in re.findall(r"met on step (\d+)", text)]
+    first = None
+    for line in text.splitlines():
+        s = line.split()
+        if s and s[0] == "Step":
+            first = "next"
+        elif first == "next" and s and s[0].isdigit():
+            first = int(s[0])
+        elif line.startswith("Loop time of") and isinstance(first, int):
+            steps.append(first + int(re.search(r"for (\d+) steps", line).group(1)))
+    return max(steps)
 
 
 def read_history(path):
