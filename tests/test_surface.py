@@ -245,6 +245,44 @@ def test_surface_columns_from_python(lmp):
     assert np.all(st["delta"][ring] > 0)
 
 
+def test_min_radius_bounds_the_curvature():
+    """pair slm/surface bounds the curvature at (d-1)/(min_radius dx): a sphere of
+    radius 4 dx cut from the lattice has surface curvatures near 2/R at the default
+    bound (radius dx/2, far below R), the same as with a bound of 1e-3 dx; with a
+    bound radius of 8 dx every flagged particle's curvature is at most 2/(8 dx) and
+    those above it are clamped to it exactly."""
+    import lammps_slm
+    dx = 1e-4
+
+    def kappas(extra):
+        lmp = lammps_slm.lammps(cmdargs=["-screen", "none", "-log", "none"])
+        try:
+            for cmd in ["units si", "atom_style sph", "boundary f f f", "atom_modify map array",
+                        f"lattice sc {dx} origin 0.5 0.5 0.5", "region box block -8 8 -8 8 -8 8",
+                        "create_box 1 box", "region drop sphere 0 0 0 4", "create_atoms 1 region drop",
+                        f"mass 1 {1000 * dx ** 3}", f"neighbor {0.1 * dx} bin",
+                        "fix hub all slm h 1.5e-4 temperature 300 material 1 density 1000 law constant "
+                        "cp 4000 k 0.6 state liquid viscosity 0.1 sound_speed 2 beta 0 T_ref 300 "
+                        "surface_tension 0.07",
+                        f"pair_style hybrid/overlay slm/flow slm/surface {extra}",
+                        "pair_coeff * * slm/flow", "pair_coeff * * slm/surface", "run 0"]:
+                lmp.command(cmd)
+            st = lammps_slm.state(lmp)
+            return st["kappa"][st["surf"] > 0.5]
+        finally:
+            lmp.close()
+
+    k_default, k_tiny, k_big = kappas(""), kappas("min_radius 1e-3"), kappas("min_radius 8")
+    assert len(k_default) > 100
+    assert np.array_equal(k_default, k_tiny)
+    assert 0.8 < np.mean(k_default) * 4 * dx / 2 < 1.2    # 2/R with R = 4 dx
+    bound = 2 / (8 * dx)
+    assert np.all(np.abs(k_big) <= bound * (1 + 1e-12))
+    clamped = k_default > bound
+    assert clamped.sum() > 0.9 * len(k_default)
+    assert np.allclose(k_big[clamped], bound, rtol=1e-12, atol=0)
+
+
 def test_surface_decks_keep_paper_h_and_take_variables():
     """The four surface-tension decks take h/dx, the colour threshold and the
     curvature normal as deck variables (`hfac`, `threshold`, `normal`) with the

@@ -56,6 +56,7 @@ PairSLMSurface::~PairSLMSurface()
    pair_style slm/surface [threshold C] [delta balanced|plain]
                           [curvature tangent|morris] [gradient corrected|plain|surface]
                           [normal corrected|plain] [normal_turn DEG] [drops none|conserve]
+                          [min_radius R]
 ------------------------------------------------------------------------- */
 
 void PairSLMSurface::settings(int narg, char **arg)
@@ -68,6 +69,7 @@ void PairSLMSurface::settings(int narg, char **arg)
   normal_corrected = 1;
   max_turn = 1.0 * M_PI / 180.0;
   drops = 0;
+  min_radius = 0.5;
   int iarg = 0;
   while (iarg < narg) {
     const std::string kw = arg[iarg];
@@ -89,6 +91,10 @@ void PairSLMSurface::settings(int narg, char **arg)
       max_turn = deg * M_PI / 180.0;
     } else if (kw == "drops") {
       drops = SLM::choice(lmp, ctx, kw, v, {"none", "conserve"});
+    } else if (kw == "min_radius") {
+      min_radius = SLM::number(lmp, ctx, kw, v);
+      if (!(min_radius > 0.0))
+        error->all(FLERR, "{}: keyword min_radius value {} must be > 0 (lattice spacings)", ctx, v);
     } else if (kw == "gradient") {
       corrected = SLM::choice(lmp, ctx, kw, v, {"plain", "corrected", "surface"});
     } else {
@@ -398,6 +404,12 @@ SLM_HOT void PairSLMSurface::evaluate()
       const double depth = SLM::depth_from_colour(ctab[type[i]], dxt[type[i]], s[FixSLM::COL_C]);
       kappa /= std::max(0.5, 1.0 + kappa / (dim - 1) * depth);
     }
+    // the lattice resolves no radius below about dx/2 (min_radius, in dx), but a
+    // degenerate neighbourhood (two nearly coincident flagged particles in a thin
+    // sheet of melt) gives a curvature of any size: -2.6e8 1/m, a radius of 4 nm, at
+    // dx = 2 um in the powder track, which threw its neighbours out at 240 m/s
+    const double kmax = (dim - 1) / (min_radius * dxt[type[i]]);
+    kappa = std::max(-kmax, std::min(kmax, kappa));
     e[SD_K] = kappa;
     const SLM::Material &mat = hub->material(type[i]);
     const double dsdT = mat.dsigma_dT(s[FixSLM::COL_T]);

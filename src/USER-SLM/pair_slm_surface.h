@@ -47,6 +47,7 @@ class PairSLMSurface : public PairSLM {
   int tangent;               // curvature: tangential moment, moved to the surface (else Morris)
   int normal_corrected;      // curvature of the normal along M^-1 grad C (else grad C)
   double max_turn;           // largest turn of the corrected normal from grad C (rad)
+  double min_radius;         // smallest radius of curvature, in lattice spacings
   int drops;                 // make the surface forces on every free drop sum to zero
   double **ca, **sb, **sd;
   // drops conserve: the surface force of each owned atom, the bodies of liquid
