@@ -60,7 +60,7 @@ def main(argv=None):
     for p in a.snapshots:
         _, fr = read_dump(p)[-1]
         if a.surface:
-            xb = powder_track.X0 + powder_track.SPEED * fr["time"]
+            xb = powder_track.beam_x(fr["time"])
             box_y = powder_track.GEOMETRY["box"][1]
             xr, tb, zb, g = powder_track.surface_profile(fr, a.dx, xb, 0.5 * box_y)
             near = np.abs(xr) < 40e-6

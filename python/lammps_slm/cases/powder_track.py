@@ -90,6 +90,11 @@ def _by_id(end, ids):
 PEAK = "f_hub[13]"    # fix slm's peak liquid fraction (doc/fix_slm.md)
 
 
+def beam_x(t):
+    """The beam's x at time t (the scan starts at X0 at t = 0)."""
+    return X0 + SPEED * float(t)
+
+
 def end_state(outdir):
     """What the measurements of a finished run read from its folder: the snapshots
     (by time), the sorted ids, their peak f_L and the particle count at the start, the
@@ -105,7 +110,7 @@ def end_state(outdir):
         n_start = len(read_dump(outdir / "track.dump")[0][1]["id"])
     else:
         ids, peak, n_start = peak_liquid_fraction(outdir / "track.dump.melt")
-    return snaps, ids, peak, n_start, end, X0 + SPEED * float(end["time"])
+    return snaps, ids, peak, n_start, end, beam_x(end["time"])
 
 
 def _extent(y, sel, dx):
@@ -349,7 +354,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, seed=
                         headroom=GEOMETRY["layer"])
     layer.write_data(outdir / "powder.data")
     layer.write_json(outdir / "powder.json")
-    # a piece of a long run: --var restart=latest continues from the newer restart file that reads
+    # a piece of a long run: --var restart=latest continues from the newest restart file that reads (.a, .b or .c)
     cfg = continuation(outdir, "track.dump", "log.track", cfg)
     wall, log = run_deck(DECK, dict(cfg, data="powder.data", out="track.dump"), np=np_ranks,
                          cwd=outdir, log="log.track", progress=progress)

@@ -49,7 +49,7 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     cfg = dict(RESOLUTIONS[resolution], **deck_vars)
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    # a piece of a long run: --var restart=latest continues from the newer restart file that reads
+    # a piece of a long run: --var restart=latest continues from the newest restart file that reads (.a, .b or .c)
     cfg = continuation(outdir, "spot.dump", "log.spot", cfg)
     wall, log = run_deck(DECK, dict(cfg, out="spot.dump"), np=np_ranks, cwd=outdir,
                          log="log.spot", progress=progress)
