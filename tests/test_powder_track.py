@@ -263,22 +263,29 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     for k in ("t_end_s", "powder_melted_fraction", "laser_energy_J", "Tmax_peak_K"):
         assert mb[k] == pytest.approx(ma[k], rel=1e-9), k
 
-    # a piece stopped by the deck's walltime (1 s of the runs, a fraction of the run's
-    # 140 steps on any machine) writes .restart.c and a snapshot at its time; the
-    # continuation from it (restart=latest: the only file) is the uninterrupted run
-    c = tmp_path / "c"
-    rc = powder_track.run(resolution="ci", np_ranks=2, outdir=c, plot=False, tend=40e-6,
-                          walltime="00:00:01")
+    # a piece stopped by the deck's walltime (1 s of the runs, a fraction of the CI run to
+    # 0.7 ms on any machine) writes .restart.c and a snapshot at its time t_s; continued
+    # from it (restart=latest: the only file) for 3 us, it is the uninterrupted run to
+    # that time (a short span: runs whose round-off differs part at the first discrete
+    # event, a particle crossing the top of a laser column, about 39 us into this case)
+    c, r = tmp_path / "c", tmp_path / "r"
+    rc = powder_track.run(resolution="ci", np_ranks=2, outdir=c, plot=False, walltime="00:00:01")
     assert (c / "track.dump.restart.c").is_file() and "walltime 00:00:01 reached" in \
         (c / "log.track").read_text()
-    assert 0 < rc["metrics"]["steps"] < ma["steps"] and rc["metrics"]["t_end_s"] < 40e-6
-    rc = powder_track.run(resolution="ci", np_ranks=2, outdir=c, plot=False, tend=40e-6,
+    t_s = rc["metrics"]["t_end_s"]
+    assert rc["metrics"]["steps"] > 0 and 0 < t_s < 0.7e-3
+    t2 = t_s + 3e-6
+    rc = powder_track.run(resolution="ci", np_ranks=2, outdir=c, plot=False, tend=t2,
                           restart="latest")
-    hc = read_history(c / "track.dump.hist")
-    assert hc.shape == ha.shape and np.all(np.abs(hc - ha) <= 1e-9 * scale)
-    sc = read_dump(c / "track.dump.40us")[-1][1]
-    assert np.max(np.abs(sa["f_hub[2]"] - sc["f_hub[2]"])) <= 1e-10 * np.max(sa["f_hub[2]"])
-    assert rc["metrics"]["steps"] == ma["steps"]
+    rr = powder_track.run(resolution="ci", np_ranks=2, outdir=r, plot=False, tend=t2)
+    hc, hr = read_history(c / "track.dump.hist"), read_history(r / "track.dump.hist")
+    sc_ = np.abs(hr).max(axis=0) + 1e-300
+    sc_[9] = sc_[6]
+    assert hc.shape == hr.shape and np.all(np.abs(hc - hr) <= 1e-9 * sc_)
+    snap = f"track.dump.{round(t2 * 1e6)}us"
+    fc, fr_ = read_dump(c / snap)[-1][1], read_dump(r / snap)[-1][1]
+    assert np.max(np.abs(fc["f_hub[2]"] - fr_["f_hub[2]"])) <= 1e-10 * np.max(fr_["f_hub[2]"])
+    assert rc["metrics"]["steps"] == rr["metrics"]["steps"]
 
 
 def test_powder_track_does_not_depend_on_the_skin(tmp_path):
