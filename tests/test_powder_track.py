@@ -454,3 +454,32 @@ def test_pieces_wall_time_sums_the_logs(tmp_path):
         "LAMMPS\n   Step Time CPU\n  0 0 0\n  100 1e-6 100.2\n"
         "Loop time of 100.5 on 2 procs for 100 steps with 10 atoms\n")
     assert powder_track.pieces_wall_time(tmp_path) == 3730 + 100.5
+
+
+def test_log_runs_last_step_and_thermo_of_a_constructed_log(tmp_path):
+    """The one log parser: two finished runs and a third killed after two thermo rows.
+    The second run was stopped by the timer 7 steps after its last thermo row (Loop
+    time ... for 57 steps from step 100), so its last step is 157, not 150; fix halt's
+    "met on step N" counts too; read_thermo gives the last run's rows so far; text
+    lines between rows (a warning) are no rows."""
+    from lammps_slm.run import last_step, log_runs, read_thermo
+    log = tmp_path / "log.x"
+    text = ("LAMMPS (22 Jul 2025)\n   Step Time CPU\n         0  0  0\n       100  1e-6  2.5\n"
+            "Loop time of 2.6 on 2 procs for 100 steps with 10 atoms\n\n"
+            "   Step Time CPU\n       100  1e-6  0\nWARNING: something (x.cpp:1)\n"
+            "       150  1.5e-6  1.25\n"
+            "Loop time of 1.5 on 2 procs for 57 steps with 10 atoms\n")
+    log.write_text(text)
+    runs = log_runs(text)
+    assert [r["loop_time"] for r in runs] == [2.6, 1.5]
+    assert [r["loop_steps"] for r in runs] == [100, 57]
+    assert [len(r["rows"]) for r in runs] == [2, 2]
+    th = read_thermo(log)
+    assert list(th["Step"]) == [100, 150] and th["CPU"][-1] == 1.25
+    assert last_step(log, th) == 157
+    log.write_text(text + "   Step Time CPU\n       157  1.6e-6  0\n       160  1.7e-6  0.5\n")
+    th = read_thermo(log)
+    assert list(th["Step"]) == [157, 160] and log_runs(log.read_text())[-1]["loop_time"] is None
+    assert last_step(log, th) == 160
+    log.write_text(log.read_text() + "Fix halt condition for fix-id stop met on step 163 with value 1\n")
+    assert last_step(log, th) == 163

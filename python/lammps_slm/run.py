@@ -168,6 +168,32 @@ def restart_error(path):
     return err[0] if err else f"exit {proc.returncode}"
 
 
+def log_runs(text):
+    """The runs of a LAMMPS log's text, in order: dicts with the thermo `header` (None
+    for a run without thermo output yet), its numeric `rows`, and `loop_time` and
+    `loop_steps` from the "Loop time of T ... for N steps" line (None for a run still
+    going or killed). The one parser behind read_thermo, last_step and the wall-time
+    sums of runs in pieces."""
+    import re
+    runs, cur = [], None
+    for line in text.splitlines():
+        s = line.split()
+        if s[:1] == ["Step"]:
+            cur = {"header": s, "rows": [], "loop_time": None, "loop_steps": None}
+            runs.append(cur)
+        elif s[:2] == ["Loop", "time"] and cur is not None:
+            cur["loop_time"] = float(s[3])
+            m = re.search(r"for (\d+) steps", line)
+            cur["loop_steps"] = int(m.group(1)) if m else None
+            cur = None
+        elif cur is not None and len(s) == len(cur["header"]):
+            try:
+                cur["rows"].append([float(v) for v in s])
+            except ValueError:
+                pass
+    return runs
+
+
 def last_step(log, thermo):
     """The last time step of a run: a run stopped by fix halt or by the timer's timeout
     ends between two thermo lines. Fix halt names the step ("... met on step N"); a
@@ -175,15 +201,9 @@ def last_step(log, thermo):
     import re
     text = Path(log).read_text()
     steps = [int(thermo["Step"][-1])] + [int(n) for n in re.findall(r"met on step (\d+)", text)]
-    first = None
-    for line in text.splitlines():
-        s = line.split()
-        if s and s[0] == "Step":
-            first = "next"
-        elif first == "next" and s and s[0].isdigit():
-            first = int(s[0])
-        elif line.startswith("Loop time of") and isinstance(first, int):
-            steps.append(first + int(re.search(r"for (\d+) steps", line).group(1)))
+    for r in log_runs(text):
+        if r["loop_steps"] is not None and r["rows"] and "Step" in r["header"]:
+            steps.append(int(r["rows"][0][r["header"].index("Step")]) + r["loop_steps"])
     return max(steps)
 
 
@@ -200,28 +220,13 @@ def read_history(path):
 
 
 def read_thermo(log):
-    """Thermo rows of the last run in a log file: {column: numpy array}."""
+    """Thermo rows of the last run in a log file: {column: numpy array}; a run still
+    going (or killed) gives its rows so far."""
     import numpy as np
-    runs, header, rows = [], None, []
-    with open(log) as f:
-        for line in f:
-            s = line.split()
-            if s and s[0] == "Step":
-                header, rows = s, []
-            elif header and s and s[0] == "Loop":
-                runs.append((header, rows))
-                header = None
-            elif header and len(s) == len(header):
-                try:
-                    rows.append([float(v) for v in s])
-                except ValueError:
-                    pass
-    if header is not None:    # a run still going (or killed): its rows so far
-        runs.append((header, rows))
+    runs = [r for r in log_runs(Path(log).read_text(errors="replace")) if r["rows"]]
     if not runs:
         raise LammpsError(f"no thermo output in {log}")
-    header, rows = runs[-1]
-    data = np.array(rows)
+    header, data = runs[-1]["header"], np.array(runs[-1]["rows"])
     return {c: data[:, k] for k, c in enumerate(header)}
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..run import EXAMPLES, continuation, last_step, read_dump, read_history, read_thermo, run_deck
+from ..run import EXAMPLES, continuation, last_step, log_runs, read_dump, read_history, read_thermo, run_deck
 
 NAME = "powder_track"
 DESCRIPTION = "laser track (150 W, 0.7 m/s) over a powder layer: track width, depth, melted powder"
@@ -375,20 +375,12 @@ def pieces_wall_time(outdir):
             total += sum(3600 * int(h) + 60 * int(mi) + int(se) for h, mi, se in hms)
             found = True
             continue
-        # one pass: the finished runs' loop times, and the CPU column of the run after
-        loops, cpu, col, ncol = [], None, None, 0
-        for line in text.splitlines():
-            w = line.split()
-            if w[:1] == ["Step"]:
-                col, ncol, cpu = (w.index("CPU") if "CPU" in w else None), len(w), None
-            elif w[:2] == ["Loop", "time"]:
-                loops.append(float(w[3]))
-                col = cpu = None
-            elif col is not None and len(w) == ncol:
-                try:
-                    cpu = float(w[col])
-                except ValueError:
-                    pass
+        # the finished runs' loop times, and the CPU column of the run it was killed in
+        runs = log_runs(text)
+        loops = [r["loop_time"] for r in runs if r["loop_time"] is not None]
+        cpu = None
+        if runs and runs[-1]["loop_time"] is None and runs[-1]["rows"] and "CPU" in runs[-1]["header"]:
+            cpu = runs[-1]["rows"][-1][runs[-1]["header"].index("CPU")]
         if loops or cpu is not None:
             total += sum(loops) + (cpu or 0.0)
             found = True
