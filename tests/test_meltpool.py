@@ -431,3 +431,31 @@ def test_python_frames_of_a_conduction_run(tmp_path, monkeypatch):
             assert np.array_equal(got, want), (cid, step)
         last = frames[250]
         assert last["peak_depth"] > last["depth"] and last["peak_volume"] > last["volume"]
+
+
+def test_section_outline_does_not_bridge_to_droplets():
+    """The T = T_L outline of a section is a contour on the slab's triangulation. A pool
+    in a lattice block (top at z = 0), two hot droplets 0.3 mm above the cold surface:
+    on the full Delaunay triangulation the contour runs through the void between the
+    surface and the droplets; without triangles longer than two spacings it stays in
+    the material (every vertex at z <= dx/2, the top particle row's upper edge)."""
+    pytest.importorskip("matplotlib")
+    from lammps_slm.meltpool import slab_triangulation
+    from lammps_slm.plot import pyplot
+    import matplotlib.tri as mtri
+    plt = pyplot()
+    dx, a, c = 1.25e-2, 0.3, 0.15                   # mm: spacing, pool semi-axes
+    gx, gz = np.meshgrid(np.arange(-0.6, 0.6, dx) + dx / 2, -np.arange(0, 0.4, dx) - dx / 2)
+    xs = np.r_[gx.ravel(), -0.45, 0.5]
+    zs = np.r_[gz.ravel(), 0.3, 0.3]
+    field = 100.0 * (1.0 - (xs / a) ** 2 - (zs / c) ** 2)   # T - T_L
+    field[-2:] = 100.0                                       # molten droplets
+    fig, ax = plt.subplots()
+    try:
+        def top(tri):
+            cs = ax.tricontour(tri, field, levels=[0.0])
+            return max(seg[:, 1].max() for seg in cs.allsegs[0])
+        assert top(mtri.Triangulation(xs, zs)) > 0.1
+        assert top(slab_triangulation(xs, zs, 2 * dx)) <= dx / 2 + 1e-12
+    finally:
+        plt.close(fig)

@@ -265,7 +265,7 @@ def meltpool_frames(dump_path, criterion="liquid", *, liquidus=None, h=None, top
 def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, thickness=None,
                       criterion="isotherm", liquidus=None, h=None, dimension=3,
                       temperature="f_hub[2]", phase="f_hub[4]", rho="c_rho", mass="mass",
-                      title=None):
+                      title=None, tmax=None, reference=None):
     """Temperature map of a thin slab of one frame, with the melt-pool outline.
 
     plane: "y" (the x-z plane at y = value), "x" (y-z at x = value) or "z" (x-y at
@@ -274,7 +274,13 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
       spot or the centre of a track).
     thickness: slab thickness (m); None: one particle spacing (median (m/rho)^(1/dim)).
     criterion: the outline: "isotherm" draws the T = T_L contour (needs liquidus),
-      "liquid" the boundary of the liquid particles (phase contour at 0.5).
+      "liquid" the boundary of the liquid particles (phase contour at 0.5). The contour
+      is drawn on the slab's triangulation without triangles longer than two particle
+      spacings, so it does not bridge the void between the surface and droplets.
+    tmax: upper end of the colour scale (K); hotter particles (lone droplets heated in
+      the beam) are drawn in its colour. None: the slab's maximum.
+    reference: a measured pool to draw as a dashed half-ellipse, a dict with "radius",
+      "depth", "centre" (on the section's horizontal axis) and "top" (m), and "label".
     Returns the metrics of that frame (meltpool_frames' dict) with "png" added.
     """
     plt = _pyplot()
@@ -313,8 +319,10 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     msize = max(2.0, 2.0e4 / max(len(T), 1))
-    sc = ax.scatter(xs, ys, c=T, s=msize, marker="s", cmap="inferno", linewidths=0)
-    fig.colorbar(sc, ax=ax, label="T (K)")
+    clipped = tmax is not None and T.max() > tmax
+    sc = ax.scatter(xs, ys, c=T, s=msize, marker="s", cmap="inferno", linewidths=0,
+                    vmax=tmax)
+    fig.colorbar(sc, ax=ax, label=f"T (K), clipped at {tmax:g}" if clipped else "T (K)")
     if len(T) >= 3:
         if criterion == "isotherm":
             tl = _liquidus_of(liquidus, fr.type[sel])
@@ -322,7 +330,15 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
         else:
             level, field = 0.5, fr.phase[sel]
         if field.min() < level < field.max():
-            ax.tricontour(xs, ys, field, levels=[level], colors="cyan", linewidths=1.2)
+            tri = slab_triangulation(xs, ys, 2.0e3 * float(np.median(fr.s)))
+            ax.tricontour(tri, field, levels=[level], colors="cyan", linewidths=1.2)
+    if reference is not None:
+        u = np.linspace(0.0, np.pi, 91)
+        ax.plot(1e3 * (reference["centre"] + reference["radius"] * np.cos(u)),
+                1e3 * (reference["top"] - reference["depth"] * np.sin(u)), "--",
+                color="limegreen", linewidth=1.0, label=reference.get("label"))
+        if reference.get("label"):
+            ax.legend(loc="lower right", fontsize=8)
     labels = "xyz"
     ax.set_xlabel(f"{labels[a]} (mm)")
     ax.set_ylabel(f"{labels[b]} (mm)")
@@ -341,6 +357,18 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
     plt.close(fig)
     m["png"] = str(out_png)
     return m
+
+
+def slab_triangulation(xs, ys, max_edge):
+    """Delaunay triangulation of a slab's particles without the triangles that have an
+    edge longer than max_edge: across the void above a free surface, or between the
+    surface and a droplet, there is no field to interpolate a contour through."""
+    import matplotlib.tri as mtri
+    tri = mtri.Triangulation(xs, ys)
+    p = np.c_[xs, ys][tri.triangles]
+    edge = np.max([np.hypot(*(p[:, i] - p[:, (i + 1) % 3]).T) for i in range(3)], axis=0)
+    tri.set_mask(edge > max_edge)
+    return tri
 
 
 def connected_pool(positions, liquid, link, axis, top, spacing):

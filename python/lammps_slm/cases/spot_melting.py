@@ -110,10 +110,18 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
     if plot:
         from ..meltpool import cross_section_png
+        # the x-z section through the beam axis: the particle row just beside it (the
+        # axis lies between two rows); T clipped above the hottest pool the paper reports,
+        # since lone droplets in the beam, which absorb and cannot conduct, run hotter
+        rexp, dexp = REFERENCE["experiment, He et al. 2003"]
         cs = cross_section_png(outdir / "spot.dump.end", outdir / "spot_cross_section.png",
-                               plane="y", criterion="isotherm", liquidus=1727.0,
-                               h=1.5 * cfg["dx"], title=f"spot melting, t = {m['t_end_s']*1e3:.2f} ms, "
-                               f"dx = {cfg['dx']*1e6:g} um")
+                               plane="y", value=0.5 * (LXY + cfg["dx"]), criterion="isotherm",
+                               liquidus=1727.0, h=1.5 * cfg["dx"], tmax=3500.0,
+                               reference={"radius": rexp * 1e-3, "depth": dexp * 1e-3,
+                                          "centre": 0.5 * LXY, "top": LZ,
+                                          "label": f"experiment {rexp} x {dexp} mm"},
+                               title=f"spot melting, t = {m['t_end_s']*1e3:.2f} ms, "
+                               f"dx = {cfg['dx']*1e6:g} um; outline T = T_L")
         files["cross_section"] = str(cs["png"])
     res = {"case": NAME, "resolution": resolution, "metrics": m,
            "reference": {k: {"radius_mm": r, "depth_mm": d} for k, (r, d) in REFERENCE.items()},
