@@ -247,6 +247,7 @@ def test_spot_melting_short(tmp_path):
     assert r.returncode in (0, 1)
     m = json.loads(js.read_text())["metrics"]
     assert m["t_end_s"] >= 1.2e-3 * (1 - 1e-9)
+    assert m["particles"] == 36864 and m["particles_lost"] == 0
     assert m["energy_residual_rel"] <= 5e-3
     assert m["depth_mm"] > 0.05 and m["radius_mm"] > 0.2
     # the connected pool is part of the liquid: it can only be smaller

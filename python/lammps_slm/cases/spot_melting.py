@@ -83,6 +83,9 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
          "energy_residual_rel": float(abs(hist["residual"][end]) / hist["laser_energy"][end])}
     if m["particles"] is None:
         m.pop("particles")
+    else:
+        # the deck fills the block with a simple cubic lattice: that many at the start
+        m["particles_lost"] = round(LXY / cfg["dx"]) ** 2 * round(LZ / cfg["dx"]) - m["particles"]
     m["radius_deviation"] = m["radius_mm"] / 0.48 - 1
     m["depth_deviation"] = m["depth_mm"] / 0.26 - 1
     m["pool_radius_deviation"] = m["pool_radius_mm"] / 0.48 - 1
