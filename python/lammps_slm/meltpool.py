@@ -265,7 +265,7 @@ def meltpool_frames(dump_path, criterion="liquid", *, liquidus=None, h=None, top
 def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, thickness=None,
                       criterion="isotherm", liquidus=None, h=None, dimension=3,
                       temperature="f_hub[2]", phase="f_hub[4]", rho="c_rho", mass="mass",
-                      title=None, tmax=None, reference=None):
+                      title=None, tmax=None, reference=None, top="auto", axis=None):
     """Temperature map of a thin slab of one frame, with the melt-pool outline.
 
     plane: "y" (the x-z plane at y = value), "x" (y-z at x = value) or "z" (x-y at
@@ -281,6 +281,9 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
       the beam) are drawn in its colour. None: the slab's maximum.
     reference: a measured pool to draw as a dashed half-ellipse, a dict with "radius",
       "depth", "centre" (on the section's horizontal axis) and "top" (m), and "label".
+    top, axis: the depth's reference height and the radius' beam axis, as
+      meltpool_frames' (with droplets above the surface, top "auto" measures from the
+      highest droplet).
     Returns the metrics of that frame (meltpool_frames' dict) with "png" added.
     """
     plt = _pyplot()
@@ -298,7 +301,8 @@ def cross_section_png(dump_path, out_png, frame=-1, plane="y", value=None, *, th
     u.trajectory[k]
     fr = _Frame(u.trajectory.ts.data, names, dimension)
     # metrics of the frame for the title (the peaks need the frames before)
-    allm = meltpool_frames(dump_path, criterion, liquidus=liquidus, h=h, dimension=dimension,
+    allm = meltpool_frames(dump_path, criterion, liquidus=liquidus, h=h, top=top,
+                           axis=axis, dimension=dimension,
                            temperature=temperature, phase=phase, rho=rho, mass=mass) \
         if (criterion == "liquid" or h is not None) else [None] * nframes
     m = dict(allm[k]) if allm[k] is not None else {"step": fr.step}

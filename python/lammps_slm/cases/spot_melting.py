@@ -119,7 +119,8 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
         rexp, dexp = REFERENCE["experiment, He et al. 2003"]
         cs = cross_section_png(outdir / "spot.dump.end", outdir / "spot_cross_section.png",
                                plane="y", value=0.5 * (LXY + cfg["dx"]), criterion="isotherm",
-                               liquidus=1727.0, h=1.5 * cfg["dx"], tmax=3500.0,
+                               liquidus=1727.0, h=1.5 * cfg["dx"], tmax=3500.0, top=LZ,
+                               axis=(0.5 * LXY, 0.5 * LXY),
                                reference={"radius": rexp * 1e-3, "depth": dexp * 1e-3,
                                           "centre": 0.5 * LXY, "top": LZ,
                                           "label": f"experiment {rexp} x {dexp} mm"},
