@@ -5,6 +5,7 @@
 #include "fix_slm_laser.h"
 
 #include "slm_args.h"
+#include "slm_restart.h"
 
 #include "atom.h"
 #include "domain.h"
@@ -31,7 +32,8 @@ static constexpr double REACH = 3.0;    // the beam is cut at 3 r_L: exp(-18) of
 FixSLMLaser::FixSLMLaser(LAMMPS *lmp, int narg, char **arg) :
     FixSLMSource(lmp, narg, arg, "slm/laser"), vx(0.0), vy(0.0), tstart(0.0),
     tstop(std::numeric_limits<double>::infinity()), use_path(0), depth_surface(1),
-    zplane(0.0), exact(1), cell(0.0), bx(0.0), by(0.0), pbeam(0.0), footprint(0.0)
+    zplane(0.0), exact(1), cell(0.0), bx(0.0), by(0.0), pbeam(0.0), footprint(0.0),
+    clip{0.0, 0.0, 0.0, 0.0}, have_clip(0)
 {
   size_vector = 7;
   extvector = -1;
@@ -174,6 +176,31 @@ void FixSLMLaser::init()
     if (v->kind == SLM::PerAtomValue::ATOM)
       error->all(FLERR, "{}: variable {} must be equal-style (a global value)", ctx, v->varname);
   if (cell == 0.0) cell = hub->h;
+  if (!have_clip) {
+    clip[0] = domain->boxlo[0];
+    clip[1] = domain->boxhi[0];
+    clip[2] = domain->boxlo[1];
+    clip[3] = domain->boxhi[1];
+    have_clip = 1;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   restart record: the accumulated energy, then the window's clip bounds
+------------------------------------------------------------------------- */
+
+void FixSLMLaser::write_restart(FILE *fp)
+{
+  const double v[5] = {etotal, clip[0], clip[1], clip[2], clip[3]};
+  SLM::write_doubles(lmp, fp, v, 5);
+}
+
+void FixSLMLaser::restart(char *buf)
+{
+  const auto *v = reinterpret_cast<const double *>(buf);
+  etotal = v[0];
+  for (int k = 0; k < 4; k++) clip[k] = v[1 + k];
+  have_clip = 1;
 }
 
 /* ----------------------------------------------------------------------
@@ -198,7 +225,8 @@ void FixSLMLaser::beam_at(double t)
 
 /* ----------------------------------------------------------------------
    the deposit (SPEC 1, 2.5).  The footprint: columns of width ~cell over the
-   window of 3 r_L around the axis (clipped to the box); a column holds
+   window of 3 r_L around the axis (clipped to the box, a shrink-wrapped
+   face to the first run's box); a column holds
    material if an atom of the group is in it, and its top is the highest such
    atom.  Depth d_i: below that top (surface) or below the plane (plane;
    atoms above the plane are at d = 0).
@@ -216,9 +244,14 @@ void FixSLMLaser::compute_power()
   if (pbeam == 0.0) return;
 
   const double reach = REACH * beam.radius;
-  const double *blo = domain->boxlo, *bhi = domain->boxhi;
-  const double x0 = std::max(bx - reach, blo[0]), x1 = std::min(bx + reach, bhi[0]);
-  const double y0 = std::max(by - reach, blo[1]), y1 = std::min(by + reach, bhi[1]);
+  // clipped to the box; a shrink-wrapped face (boundary s or m) to the first
+  // run's box, so the footprint does not depend on when the box was last reset
+  const auto face = [&](int dim, int side) {
+    if (domain->boundary[dim][side] >= 2) return clip[2 * dim + side];
+    return side ? domain->boxhi[dim] : domain->boxlo[dim];
+  };
+  const double x0 = std::max(bx - reach, face(0, 0)), x1 = std::min(bx + reach, face(0, 1));
+  const double y0 = std::max(by - reach, face(1, 0)), y1 = std::min(by + reach, face(1, 1));
   if (!(x1 > x0) || !(y1 > y0)) return;    // the beam is off the box
   const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell)));
   const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell)));

@@ -25,6 +25,10 @@ class FixSLMLaser : public FixSLMSource {
  protected:
   void compute_power() override;
 
+ public:
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
  private:
   SLM::Beam beam;
   SLM::PerAtomValue pvalue, xvalue, yvalue;    // power, beam position
@@ -39,6 +43,11 @@ class FixSLMLaser : public FixSLMSource {
   // the last evaluation
   double bx, by, pbeam, footprint;
   std::vector<double> colmax;    // per column: top of the material (-inf: empty)
+  // the window's bounds in x and y where the box is shrink-wrapped: the box of
+  // the first run, kept in the restart file (the box itself moves at every
+  // reneighboring, and write_restart resets it)
+  double clip[4];
+  int have_clip;
 
   void read_path(const char *file);
   void beam_at(double t);
