@@ -186,7 +186,8 @@ void FixSLMLaser::init()
 }
 
 /* ----------------------------------------------------------------------
-   restart record: the accumulated energy, then the window's clip bounds
+   restart record: the source's (the accumulated energy), then the window's
+   clip bounds
 ------------------------------------------------------------------------- */
 
 void FixSLMLaser::write_restart(FILE *fp)
@@ -197,9 +198,9 @@ void FixSLMLaser::write_restart(FILE *fp)
 
 void FixSLMLaser::restart(char *buf)
 {
-  const auto *v = reinterpret_cast<const double *>(buf);
-  etotal = v[0];
-  for (int k = 0; k < 4; k++) clip[k] = v[1 + k];
+  FixSLMSource::restart(buf);
+  const auto *v = reinterpret_cast<const double *>(buf) + 1;
+  for (int k = 0; k < 4; k++) clip[k] = v[k];
   have_clip = 1;
 }
 

@@ -21,13 +21,11 @@ class FixSLMLaser : public FixSLMSource {
   void init() override;
   double compute_scalar() override;
   double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
 
  protected:
   void compute_power() override;
-
- public:
-  void write_restart(FILE *) override;
-  void restart(char *) override;
 
  private:
   SLM::Beam beam;
