@@ -253,3 +253,28 @@ def test_spot_melting_short(tmp_path):
     # the connected pool is part of the liquid: it can only be smaller
     assert 0.2 < m["pool_radius_mm"] <= m["radius_mm"]
     assert 0.05 < m["pool_depth_mm"] <= m["depth_mm"]
+
+
+def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
+    """A run past the pulse (tend > tpulse): the pool metrics are those of the last row
+    of the pulse, the fusion line the largest connected pool of the whole history
+    (here deepest 0.2 ms after the laser stopped, widest during the pulse)."""
+    from lammps_slm.cases.spot_melting import HIST_COLUMNS, evaluate
+    t = np.linspace(0.0, 3.6e-3, 37)
+    h = np.zeros((len(t), len(HIST_COLUMNS)))
+    col = {c: k for k, c in enumerate(HIST_COLUMNS)}
+    h[:, col["time"]] = t
+    h[:, col["laser_energy"]] = np.minimum(t, 3e-3) * 531.0
+    h[:, col["depth_pool"]] = 0.2e-3 * np.minimum(t, 3.2e-3) / 3e-3 - 1e-4 * (t > 3.2e-3 + 1e-9)
+    h[:, col["radius_pool"]] = 0.5e-3 * np.minimum(t, 2.5e-3) / 2.5e-3 - 1e-4 * (t > 3e-3)
+    h[:, col["radius"]] = h[:, col["radius_pool"]]
+    h[:, col["depth"]] = h[:, col["depth_pool"]]
+    np.savetxt(tmp_path / "spot.dump.hist", h)
+    (tmp_path / "log.spot").write_text("Step Time Atoms\n0 0 36864\n100 0.0036 36864\n"
+                                       "Loop time of 1 on 2 procs for 100 steps with 36864 atoms\n")
+    m = evaluate(tmp_path, tmp_path / "log.spot", {"dx": 25e-6}, "ci", 2, 1.0, plot=False)["metrics"]
+    assert m["t_end_s"] == pytest.approx(3e-3) and m["t_run_end_s"] == pytest.approx(3.6e-3)
+    assert m["pool_depth_mm"] == pytest.approx(0.2) and m["pool_radius_mm"] == pytest.approx(0.5)
+    assert m["fusion_depth_mm"] == pytest.approx(0.2 * 3.2 / 3.0)
+    assert m["fusion_depth_time_s"] == pytest.approx(3.2e-3)
+    assert m["fusion_radius_mm"] == pytest.approx(0.5)

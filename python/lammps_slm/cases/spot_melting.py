@@ -42,6 +42,9 @@ def table(m):
                    if "liquid_outside_pool" in m else "")
         rows.append(row("  pool without droplets" + outside, m["pool_radius_mm"],
                         m["pool_depth_mm"]))
+    if "fusion_radius_mm" in m:
+        rows.append(row("  fusion line (to t = %.2f ms)" % (m["t_run_end_s"] * 1e3),
+                        m["fusion_radius_mm"], m["fusion_depth_mm"]))
     return "\n".join(rows)
 
 
@@ -63,7 +66,10 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     h = read_history(outdir / "spot.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
-    end = -1
+    # the melt pool at the end of the pulse (the last history row before the laser
+    # stops); a run that goes on cooling (tend > tpulse) also gives the fusion line
+    tpulse = float(cfg.get("tpulse", 3e-3))
+    end = int(np.nonzero(hist["time"] <= tpulse * (1 + 1e-9))[0][-1])
     m = {"np": np_ranks, "dx": cfg["dx"], "deposit": str(cfg.get("deposit", "exact")), "particles": int(th["Atoms"][-1]) if "Atoms" in th else None,
          "wall_time_s": wall, "steps": last_step(log, th), "t_end_s": float(hist["time"][end]),
          "radius_mm": float(hist["radius"][end] * 1e3), "depth_mm": float(hist["depth"][end] * 1e3),
@@ -78,9 +84,19 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
          "max_speed_m_s": float(hist["vmax"].max()),
          "Tmax_end_K": float(hist["Tmax"][end]), "Tmax_peak_K": float(hist["Tmax"].max()),
          "laser_energy_J": float(hist["laser_energy"][end]),
-         "loss_energy_J": float(hist["loss_energy"][end]),
+         "loss_energy_J": float(hist["loss_energy"][-1]),
          "kinetic_energy_end_J": float(hist["kinetic"][end]),
-         "energy_residual_rel": float(abs(hist["residual"][end]) / hist["laser_energy"][end])}
+         "t_run_end_s": float(hist["time"][-1]),
+         "energy_residual_rel": float(abs(hist["residual"][-1]) / hist["laser_energy"][-1])}
+    if hist["time"][-1] > tpulse * (1 + 1e-9):
+        # the fusion line that a section after the pulse shows (the experiment's
+        # measure) bounds every pool of the run: its radius and depth are the largest
+        # of the connected pool's over the history (pulse and cooling)
+        m["fusion_radius_mm"] = float(hist["radius_pool"].max() * 1e3)
+        m["fusion_depth_mm"] = float(hist["depth_pool"].max() * 1e3)
+        m["fusion_depth_time_s"] = float(hist["time"][np.argmax(hist["depth_pool"])])
+        m["fusion_radius_deviation"] = m["fusion_radius_mm"] / 0.48 - 1
+        m["fusion_depth_deviation"] = m["fusion_depth_mm"] / 0.26 - 1
     if m["particles"] is None:
         m.pop("particles")
     else:
@@ -124,7 +140,7 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
                                reference={"radius": rexp * 1e-3, "depth": dexp * 1e-3,
                                           "centre": 0.5 * LXY, "top": LZ,
                                           "label": f"experiment {rexp} x {dexp} mm"},
-                               title=f"spot melting, t = {m['t_end_s']*1e3:.2f} ms, "
+                               title=f"spot melting, t = {m['t_run_end_s']*1e3:.2f} ms, "
                                f"dx = {cfg['dx']*1e6:g} um; outline T = T_L")
         files["cross_section"] = str(cs["png"])
     res = {"case": NAME, "resolution": resolution, "metrics": m,
