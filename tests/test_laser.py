@@ -260,7 +260,7 @@ def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
     of the pulse, the fusion line the largest connected pool of the whole history
     (here deepest 0.2 ms after the laser stopped, widest during the pulse)."""
     from lammps_slm.cases.spot_melting import HIST_COLUMNS, evaluate
-    t = np.linspace(0.0, 3.6e-3, 37)
+    t = np.r_[np.linspace(0.0, 2.9e-3, 30), 3.0001e-3, np.linspace(3.1e-3, 3.6e-3, 6)]
     h = np.zeros((len(t), len(HIST_COLUMNS)))
     col = {c: k for k, c in enumerate(HIST_COLUMNS)}
     h[:, col["time"]] = t
@@ -273,8 +273,9 @@ def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
     (tmp_path / "log.spot").write_text("Step Time Atoms\n0 0 36864\n100 0.0036 36864\n"
                                        "Loop time of 1 on 2 procs for 100 steps with 36864 atoms\n")
     m = evaluate(tmp_path, tmp_path / "log.spot", {"dx": 25e-6}, "ci", 2, 1.0, plot=False)["metrics"]
-    assert m["t_end_s"] == pytest.approx(3e-3) and m["t_run_end_s"] == pytest.approx(3.6e-3)
-    assert m["pool_depth_mm"] == pytest.approx(0.2) and m["pool_radius_mm"] == pytest.approx(0.5)
+    # the row just past 3 ms (where a run to tend = tpulse stops), not the one before it
+    assert m["t_end_s"] == pytest.approx(3.0001e-3) and m["t_run_end_s"] == pytest.approx(3.6e-3)
+    assert m["pool_depth_mm"] == pytest.approx(0.2 * 3.0001 / 3) and m["pool_radius_mm"] == pytest.approx(0.4)
     assert m["fusion_depth_mm"] == pytest.approx(0.2 * 3.2 / 3.0)
     assert m["fusion_depth_time_s"] == pytest.approx(3.2e-3)
     assert m["fusion_radius_mm"] == pytest.approx(0.5)

@@ -66,10 +66,14 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     h = read_history(outdir / "spot.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
-    # the melt pool at the end of the pulse (the last history row before the laser
-    # stops); a run that goes on cooling (tend > tpulse) also gives the fusion line
+    # the melt pool at the end of the pulse: the first history row at or after the
+    # laser stops (the last row of a run to tend = tpulse, whose last step passes it;
+    # the connected pool's radius changes by up to 0.04 mm between rows, so a row
+    # before it would not be the same figure); a run that goes on cooling
+    # (tend > tpulse) also gives the fusion line
     tpulse = float(cfg.get("tpulse", 3e-3))
-    end = int(np.nonzero(hist["time"] <= tpulse * (1 + 1e-9))[0][-1])
+    after = np.nonzero(hist["time"] >= tpulse * (1 - 1e-9))[0]
+    end = int(after[0]) if len(after) else len(hist["time"]) - 1
     m = {"np": np_ranks, "dx": cfg["dx"], "deposit": str(cfg.get("deposit", "exact")), "particles": int(th["Atoms"][-1]) if "Atoms" in th else None,
          "wall_time_s": wall, "steps": last_step(log, th), "t_end_s": float(hist["time"][end]),
          "radius_mm": float(hist["radius"][end] * 1e3), "depth_mm": float(hist["depth"][end] * 1e3),
