@@ -256,9 +256,10 @@ def test_spot_melting_short(tmp_path):
 
 
 def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
-    """A run past the pulse (tend > tpulse): the pool metrics are those of the last row
-    of the pulse, the fusion line the largest connected pool of the whole history
-    (here deepest 0.2 ms after the laser stopped, widest during the pulse)."""
+    """A run past the pulse (tend > tpulse): the pool metrics are those of the first
+    row at or after the pulse's end, the fusion line the largest connected pool of the
+    whole history (here deepest 0.2 ms after the laser stopped, widest during the
+    pulse); a run that ends on that row (tend = tpulse) has no fusion line."""
     from lammps_slm.cases.spot_melting import HIST_COLUMNS, evaluate
     t = np.r_[np.linspace(0.0, 2.9e-3, 30), 3.0001e-3, np.linspace(3.1e-3, 3.6e-3, 6)]
     h = np.zeros((len(t), len(HIST_COLUMNS)))
@@ -279,3 +280,8 @@ def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
     assert m["fusion_depth_mm"] == pytest.approx(0.2 * 3.2 / 3.0)
     assert m["fusion_depth_time_s"] == pytest.approx(3.2e-3)
     assert m["fusion_radius_mm"] == pytest.approx(0.5)
+    assert m["fusion_depth_deviation"] == pytest.approx(0.2 * 3.2 / 3.0 / 0.26 - 1)
+    # the same history up to the first row past 3 ms: a run to tend = tpulse
+    np.savetxt(tmp_path / "spot.dump.hist", h[:31])
+    m = evaluate(tmp_path, tmp_path / "log.spot", {"dx": 25e-6}, "ci", 2, 1.0, plot=False)["metrics"]
+    assert m["t_end_s"] == pytest.approx(3.0001e-3) and "fusion_depth_mm" not in m

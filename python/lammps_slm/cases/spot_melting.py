@@ -92,24 +92,23 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
          "kinetic_energy_end_J": float(hist["kinetic"][end]),
          "t_run_end_s": float(hist["time"][-1]),
          "energy_residual_rel": float(abs(hist["residual"][-1]) / hist["laser_energy"][-1])}
-    if hist["time"][-1] > tpulse * (1 + 1e-9):
+    if end < len(hist["time"]) - 1:
         # the fusion line that a section after the pulse shows (the experiment's
         # measure) bounds every pool of the run: its radius and depth are the largest
         # of the connected pool's over the history (pulse and cooling)
         m["fusion_radius_mm"] = float(hist["radius_pool"].max() * 1e3)
         m["fusion_depth_mm"] = float(hist["depth_pool"].max() * 1e3)
         m["fusion_depth_time_s"] = float(hist["time"][np.argmax(hist["depth_pool"])])
-        m["fusion_radius_deviation"] = m["fusion_radius_mm"] / 0.48 - 1
-        m["fusion_depth_deviation"] = m["fusion_depth_mm"] / 0.26 - 1
     if m["particles"] is None:
         m.pop("particles")
     else:
         # the deck fills the block with a simple cubic lattice: that many at the start
         m["particles_lost"] = round(LXY / cfg["dx"]) ** 2 * round(LZ / cfg["dx"]) - m["particles"]
-    m["radius_deviation"] = m["radius_mm"] / 0.48 - 1
-    m["depth_deviation"] = m["depth_mm"] / 0.26 - 1
-    m["pool_radius_deviation"] = m["pool_radius_mm"] / 0.48 - 1
-    m["pool_depth_deviation"] = m["pool_depth_mm"] / 0.26 - 1
+    # against the experiment: all liquid, the connected pool, the fusion line
+    for pre in ("", "pool_", "fusion_"):
+        if pre + "radius_mm" in m:
+            m[pre + "radius_deviation"] = m[pre + "radius_mm"] / (EXP_RADIUS * 1e3) - 1
+            m[pre + "depth_deviation"] = m[pre + "depth_mm"] / (EXP_DEPTH * 1e3) - 1
     m["Tmax_deviation_vs_paper"] = m["Tmax_peak_K"] / PAPER_TMAX - 1
     crit = {"energy_residual_rel": {"value": m["energy_residual_rel"], "max": 5e-3,
                                     "passed": m["energy_residual_rel"] <= 5e-3},
