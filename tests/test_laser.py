@@ -2,12 +2,14 @@
 1 vs 2 ranks, newton on/off, restart."""
 
 import json
+import shutil
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+import lammps_slm
 from conftest import REPO, write_deck
 from lammps_slm.analytic import gaussian_beer_lambert_rise, gaussian_surface_centre_rise
 from lammps_slm.run import read_dump, run_deck
@@ -204,6 +206,60 @@ def test_spot_melting_deck_continues_from_a_restart(tmp_path):
     for c in ("vx", "vy", "vz"):
         assert np.max(np.abs(ea[c] - eb[c])) <= 1e-9 * (np.max(np.abs(ea[c])) + 1e-30)
     assert np.max(np.abs(ea["f_hub[3]"] - eb["f_hub[3]"])) <= 1e-10 * np.max(ea["f_hub[3]"])
+
+
+@pytest.mark.mpi
+def test_spot_melting_continuation_keeps_its_loss_group_and_grid(tmp_path, monkeypatch):
+    """A continuation of the spot deck takes the loss group (the top three layers of
+    t = 0) from the restart file and cuts the ranks' domains in x and y only, also when
+    particles have moved into the top region and a particle thrown far up has grown the
+    box. The restart file is written after such moves (ten particles of the fourth layer
+    lifted one spacing above the top face, particle 1 put 2 mm above the block, so the
+    box is 2.4 mm tall against 1.2 mm across): redefining the group from its region
+    counted 11 more particles (more loss power), and a grid chosen from the grown box
+    split z, giving one rank every particle but one."""
+    deck = REPO / "examples" / "spot_melting" / "in.spot_melting"
+    dx, lz = 50e-6, 0.4e-3
+    a = tmp_path / "a"
+    a.mkdir()
+    shutil.copyfile(deck, a / deck.name)
+    monkeypatch.chdir(a)
+    lmp = lammps_slm.lammps(["-log", "log.a", "-screen", "none", "-var", "dx", str(dx),
+                             "-var", "tend", "2e-5"])
+    try:
+        lmp.file(deck.name)
+        lmp.command("variable ntop equal count(top)")
+        ntop = lmp.extract_variable("ntop")
+        assert ntop == 3 * 24 * 24
+        ids = lmp.numpy.extract_atom("id")[:lmp.extract_global("nlocal")]
+        z = lmp.numpy.extract_atom("x")[:len(ids), 2]
+        fourth = np.sort(ids[np.abs(z - (lz - 3.5 * dx)) < 0.1 * dx])[:10]
+        for i in fourth:
+            lmp.command(f"set atom {i} z {lz + 0.5 * dx}")
+        lmp.command(f"set atom 1 z {lz + 2e-3}")
+        lmp.command("write_restart moved.rst")
+    finally:
+        lmp.close()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "moved.rst").write_bytes((a / "moved.rst").read_bytes())
+    monkeypatch.chdir(tmp_path / "b")
+    shutil.copyfile(deck, deck.name)
+    lmp = lammps_slm.lammps(["-log", "log.b", "-screen", "none", "-var", "dx", str(dx),
+                             "-var", "tend", "3e-5", "-var", "restart", "moved.rst"])
+    try:
+        lmp.file(deck.name)
+        lmp.command("variable ntop equal count(top)")
+        lmp.command(f"region chk block INF INF INF INF {lz - 3 * dx} INF units box")
+        lmp.command("variable inregion equal count(all,chk)")
+        assert lmp.extract_variable("ntop") == ntop
+        assert lmp.extract_variable("inregion") == ntop + 11    # particle 1 too
+        assert lmp.extract_global("boxhi")[2] > lz + 2e-3
+    finally:
+        lmp.close()
+    _, log = run_deck(deck, {"dx": dx, "tend": 3e-5, "restart": "moved.rst"}, np=2,
+                      cwd=tmp_path / "b", log="log.c")
+    grid = [ln for ln in log.read_text().splitlines() if "MPI processor grid" in ln]
+    assert grid and all(ln.split()[4] == "1" for ln in grid), grid
 
 
 @pytest.mark.mpi
