@@ -315,7 +315,10 @@ def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
     """A run past the pulse (tend > tpulse): the pool metrics are those of the first
     row at or after the pulse's end, the fusion line the largest connected pool of the
     whole history (here deepest 0.2 ms after the laser stopped, widest during the
-    pulse); a run that ends on that row (tend = tpulse) has no fusion line."""
+    pulse); a run that ends on that row (tend = tpulse) has no fusion line. The melted
+    zone of the end dump (peak liquid fraction f_hub[13] > 0.5): the cluster under the
+    beam, its radius at and below the top face (not the rim piled up above it, not a
+    droplet landed far off), its depth to the lowest melted particle."""
     from lammps_slm.cases.spot_melting import HIST_COLUMNS, evaluate
     t = np.r_[np.linspace(0.0, 2.9e-3, 30), 3.0001e-3, np.linspace(3.1e-3, 3.6e-3, 6)]
     h = np.zeros((len(t), len(HIST_COLUMNS)))
@@ -337,6 +340,37 @@ def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
     assert m["fusion_depth_time_s"] == pytest.approx(3.2e-3)
     assert m["fusion_radius_mm"] == pytest.approx(0.5)
     assert m["fusion_depth_deviation"] == pytest.approx(0.2 * 3.2 / 3.0 / 0.26 - 1)
+    # the melted zone from the end dump's peak liquid fraction f_hub[13]: a bowl of
+    # radius 0.3 mm and depth 0.1 mm, resolidified (f_hub[4] = 0), a melted rim one
+    # spacing above the top face out to r = 0.45 mm (piled up, not the section's width)
+    # and a melted droplet far off on the top face (not connected)
+    dx = 25e-6
+    g = (np.arange(48) + 0.5) * dx
+    x, y, z = (a.ravel() for a in np.meshgrid(g, g, (np.arange(16) + 0.5) * dx, indexing="ij"))
+    r = np.hypot(x - 0.6e-3, y - 0.6e-3)
+    melted = (r / 0.3e-3) ** 2 + ((0.4e-3 - z) / 0.1e-3) ** 2 <= 1.0
+    top = z == z.max()
+    rim = top & (r < 0.45e-3) & (r > 0.25e-3)
+    x, y = np.r_[x, x[rim], 0.05e-3], np.r_[y, y[rim], 0.05e-3]
+    z = np.r_[z, z[rim] + dx, 0.4e-3 + 0.5 * dx]
+    peak = np.r_[melted, np.ones(rim.sum() + 1)].astype(float)
+    rows = "\n".join(f"{i + 1} {a:.9g} {b:.9g} {c:.9g} 0 {p:g}"
+                     for i, (a, b, c, p) in enumerate(zip(x, y, z, peak)))
+    (tmp_path / "spot.dump.end").write_text(
+        f"ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n{len(x)}\nITEM: BOX BOUNDS ff ff fm\n"
+        "0 1.2e-3\n0 1.2e-3\n0 0.5e-3\nITEM: ATOMS id x y z f_hub[4] f_hub[13]\n" + rows + "\n")
+    m = evaluate(tmp_path, tmp_path / "log.spot", {"dx": dx}, "ci", 2, 1.0, plot=False)["metrics"]
+    inside = melted & (z[:len(melted)] < 0.4e-3)
+    rmax = np.hypot(x[:len(melted)][inside] - 0.6e-3, y[:len(melted)][inside] - 0.6e-3).max()
+    assert m["melted_radius_mm"] == pytest.approx((rmax + 0.5 * dx) * 1e3, rel=1e-12)
+    assert 0.3 - dx * 1e3 < m["melted_radius_mm"] <= 0.3 + 0.5 * dx * 1e3
+    zmin = z[:len(melted)][melted].min()
+    assert m["melted_depth_mm"] == pytest.approx((0.4e-3 - zmin + 0.5 * dx) * 1e3, rel=1e-12)
+    assert 0.1 - 0.5 * dx * 1e3 <= m["melted_depth_mm"] <= 0.1 + 0.5 * dx * 1e3
+    assert m["melted_particles"] == melted.sum() + rim.sum()
+    assert m["melted_depth_deviation"] == pytest.approx(m["melted_depth_mm"] / 0.26 - 1)
+    assert m["liquid_outside_pool"] == 0
+    (tmp_path / "spot.dump.end").unlink()
     # the same history up to the first row past 3 ms: a run to tend = tpulse
     np.savetxt(tmp_path / "spot.dump.hist", h[:31])
     m = evaluate(tmp_path, tmp_path / "log.spot", {"dx": 25e-6}, "ci", 2, 1.0, plot=False)["metrics"]

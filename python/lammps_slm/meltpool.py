@@ -375,14 +375,16 @@ def slab_triangulation(xs, ys, max_edge):
     return tri
 
 
-def connected_pool(positions, liquid, link, axis, top, spacing):
+def connected_pool(positions, liquid, link, axis, top, spacing, radius_below=None):
     """The melt pool as the largest cluster of liquid particles, two of them linked when
     closer than ``link``: droplets thrown out of the pool, which the compute's
     ``criterion liquid`` counts wherever they land, are left out. Extents as the compute
     measures the liquid: radius = largest distance of a cluster particle from the
     vertical beam axis ``axis`` = (X, Y) plus spacing/2, depth = ``top`` - (lowest
-    cluster particle - spacing/2). Returns radius, depth, the cluster's particle count
-    and the count of liquid particles outside it (all 0 without liquid)."""
+    cluster particle - spacing/2). With ``radius_below`` = Z the radius takes only the
+    cluster particles below z = Z (a weld section's width at the original surface,
+    without the rim piled up above it; 0 if none). Returns radius, depth, the cluster's
+    particle count and the count of liquid particles outside it (all 0 without liquid)."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
@@ -395,7 +397,9 @@ def connected_pool(positions, liquid, link, axis, top, spacing):
     counts = np.bincount(label)
     pool = p[label == counts.argmax()]
     r = np.hypot(pool[:, 0] - axis[0], pool[:, 1] - axis[1])
-    return {"radius": float(r.max() + 0.5 * spacing),
+    if radius_below is not None:
+        r = r[pool[:, 2] < radius_below]
+    return {"radius": float(r.max() + 0.5 * spacing) if len(r) else 0.0,
             "depth": float(max(0.0, top - (pool[:, 2].min() - 0.5 * spacing))),
             "particles": int(counts.max()), "outside": int(len(p) - counts.max())}
 

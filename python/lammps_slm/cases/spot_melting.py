@@ -45,6 +45,9 @@ def table(m):
     if "fusion_radius_mm" in m:
         rows.append(row("  fusion line (to t = %.2f ms)" % (m["t_run_end_s"] * 1e3),
                         m["fusion_radius_mm"], m["fusion_depth_mm"]))
+    if "melted_radius_mm" in m:
+        rows.append(row("  melted zone at t = %.2f ms (section)" % (m["t_run_end_s"] * 1e3),
+                        m["melted_radius_mm"], m["melted_depth_mm"]))
     return "\n".join(rows)
 
 
@@ -129,6 +132,20 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
                             link=float(cfg.get("hfac", 1.5)) * cfg["dx"],
                             axis=(0.5 * LXY, 0.5 * LXY), top=LZ, spacing=cfg["dx"])
         m["liquid_outside_pool"] = cp["outside"]
+        if "f_hub[13]" in f:
+            # what has melted so far (peak f_L > 0.5; solidified or still liquid) as a
+            # section of the spot shows it: the cluster under the beam, its radius at
+            # and below the original top face (the rim piled up above it and droplets
+            # landed on it are not the fusion line)
+            mz = connected_pool(np.c_[f["x"], f["y"], f["z"]], f["f_hub[13]"] > 0.5,
+                                link=float(cfg.get("hfac", 1.5)) * cfg["dx"],
+                                axis=(0.5 * LXY, 0.5 * LXY), top=LZ, spacing=cfg["dx"],
+                                radius_below=LZ)
+            m["melted_radius_mm"] = mz["radius"] * 1e3
+            m["melted_depth_mm"] = mz["depth"] * 1e3
+            m["melted_particles"] = mz["particles"]
+            for k, ref in (("radius", EXP_RADIUS), ("depth", EXP_DEPTH)):
+                m[f"melted_{k}_deviation"] = m[f"melted_{k}_mm"] / (ref * 1e3) - 1
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
     if plot:
         from ..meltpool import cross_section_png
