@@ -66,6 +66,8 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     """The metrics, criteria and table of a finished run of the deck whose output
     (out=spot.dump) is in OUTDIR, e.g. one started by hand with 'slm run'."""
     outdir = Path(outdir)
+    # (--var dx=... comes as a string)
+    cfg = dict(cfg, dx=float(cfg["dx"]))
     h = read_history(outdir / "spot.dump.hist")
     hist = {c: h[:, k] for k, c in enumerate(HIST_COLUMNS)}
     th = read_thermo(log)
@@ -153,16 +155,23 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
         # axis lies between two rows); T clipped above the hottest pool the paper reports,
         # since lone droplets in the beam, which absorb and cannot conduct, run hotter
         rexp, dexp = REFERENCE["experiment, He et al. 2003"]
-        cs = cross_section_png(outdir / "spot.dump.end", outdir / "spot_cross_section.png",
-                               plane="y", value=0.5 * (LXY + cfg["dx"]), criterion="isotherm",
-                               liquidus=1727.0, h=1.5 * cfg["dx"], tmax=3500.0, top=LZ,
-                               axis=(0.5 * LXY, 0.5 * LXY),
-                               reference={"radius": rexp * 1e-3, "depth": dexp * 1e-3,
-                                          "centre": 0.5 * LXY, "top": LZ,
-                                          "label": f"experiment {rexp} x {dexp} mm"},
-                               title=f"spot melting, t = {m['t_run_end_s']*1e3:.2f} ms, "
-                               f"dx = {cfg['dx']*1e6:g} um; outline T = T_L")
-        files["cross_section"] = str(cs["png"])
+        sections = [("cross_section", "spot_cross_section.png", "isotherm", "f_hub[4]",
+                     "outline T = T_L")]
+        if "melted_radius_mm" in m:
+            # the same section with the outline of what has melted: the fusion line
+            sections.append(("melted_section", "spot_melted_section.png", "liquid",
+                             "f_hub[13]", "outline: has melted"))
+        for key, png, criterion, phase, outline in sections:
+            cs = cross_section_png(outdir / "spot.dump.end", outdir / png, plane="y",
+                                   value=0.5 * (LXY + cfg["dx"]), criterion=criterion,
+                                   phase=phase, liquidus=1727.0, h=1.5 * cfg["dx"],
+                                   tmax=3500.0, top=LZ, axis=(0.5 * LXY, 0.5 * LXY),
+                                   reference={"radius": rexp * 1e-3, "depth": dexp * 1e-3,
+                                              "centre": 0.5 * LXY, "top": LZ,
+                                              "label": f"experiment {rexp} x {dexp} mm"},
+                                   title=f"spot melting, t = {m['t_run_end_s']*1e3:.2f} ms, "
+                                   f"dx = {cfg['dx']*1e6:g} um; {outline}")
+            files[key] = str(cs["png"])
     res = {"case": NAME, "resolution": resolution, "metrics": m,
            "reference": {k: {"radius_mm": r, "depth_mm": d} for k, (r, d) in REFERENCE.items()},
            "criteria": crit, "passed": all(c["passed"] for c in crit.values()), "files": files}
