@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from conftest import write_deck
-from lammps_slm.run import read_dump, run_deck
+from lammps_slm.run import LammpsError, read_dump, run_deck
 from test_flow_invariance import assert_same, run_case
 from test_surface import STYLES as SURFACE_STYLES
 from test_surface import assert_restart_exact
@@ -134,3 +134,19 @@ def test_shift_restart_continues_exactly(tmp_path):
     200 uninterrupted steps (1e-12 relative): the shift pending at the restart is
     per-atom restart data."""
     assert_restart_exact(tmp_path, SURFACE_STYLES + ["fix shift all slm/shift"])
+
+
+def test_shift_names_a_blown_up_particle(tmp_path):
+    """A liquid particle expanded beyond the kernel's support (rho = rho0 / 100, so
+    its spacing (m/rho)^(1/3) = 4.6 dx > 2h and W(dp) = 0: an infinite weight of the
+    anti-clustering term), the state a drop is in right after a blow-up: the fix stops
+    with an error naming the particle instead of LAMMPS's later "Non-numeric atom
+    coords" (the way the point-deposit spot run at dx = 12.5 um ended)."""
+    d = tmp_path / "b"
+    d.mkdir()
+    write_deck(d / "in.t", block("p p p", 8) + ["fix s all slm/shift", "set atom 100 sph/rho 10",
+                                                "run 5"])
+    with pytest.raises(LammpsError) as err:
+        run_deck(d / "in.t", np=1, cwd=d)
+    assert "Fix slm/shift: shift of atom 100 is not finite" in str(err.value)
+    assert "the flow has blown up" in str(err.value)

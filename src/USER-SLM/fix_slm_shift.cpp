@@ -259,6 +259,13 @@ void FixSLMShift::end_of_step()
     }
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (len == 0.0) continue;
+    // an overflowed or undefined sum would put NaN into x (LAMMPS then only says
+    // "Non-numeric atom coords"): name the particle where the flow broke down
+    if (!std::isfinite(len))
+      error->one(FLERR,
+                 "{}: shift of atom {} is not finite (speed {} m/s, dt {} s, "
+                 "gradient sum {} {} {}): the flow has blown up",
+                 CTX, atom->tag[i], speed_of(i), dt, gi[0], gi[1], gi[2]);
     const double lim = cap * row[(bigint) NR * i + R_DP];
     double scale = 1.0;
     if (len > lim) {
