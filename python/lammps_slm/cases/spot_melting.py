@@ -109,8 +109,29 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     else:
         # the deck fills the block with a simple cubic lattice: that many at the start
         m["particles_lost"] = round(LXY / cfg["dx"]) ** 2 * round(LZ / cfg["dx"]) - m["particles"]
-    # against the experiment: all liquid, the connected pool, the fusion line
-    for pre in ("", "pool_", "fusion_"):
+    end_dump = outdir / "spot.dump.end"
+    if end_dump.is_file():
+        from ..meltpool import connected_pool
+        from ..run import read_dump
+        f = read_dump(end_dump)[-1][1]
+        xyz = np.c_[f["x"], f["y"], f["z"]]
+        # clusters linked within h, measured from the beam axis and the block's top
+        geom = dict(link=float(cfg.get("hfac", 1.5)) * cfg["dx"], axis=(0.5 * LXY, 0.5 * LXY),
+                    top=LZ, spacing=cfg["dx"])
+        # the liquid particles outside the pool at the end: droplets
+        m["liquid_outside_pool"] = connected_pool(xyz, f["f_hub[4]"] > 0.5, **geom)["outside"]
+        if "f_hub[13]" in f:
+            # what has melted so far (peak f_L > 0.5; solidified or still liquid) as a
+            # section of the spot shows it: the cluster under the beam, its radius at
+            # and below the original top face (the rim piled up above it and droplets
+            # landed on it are not the fusion line)
+            mz = connected_pool(xyz, f["f_hub[13]"] > 0.5, radius_below=LZ, **geom)
+            m["melted_radius_mm"] = mz["radius"] * 1e3
+            m["melted_depth_mm"] = mz["depth"] * 1e3
+            m["melted_particles"] = mz["particles"]
+    # against the experiment: all liquid, the connected pool, the fusion line, the
+    # melted zone
+    for pre in ("", "pool_", "fusion_", "melted_"):
         if pre + "radius_mm" in m:
             m[pre + "radius_deviation"] = m[pre + "radius_mm"] / (EXP_RADIUS * 1e3) - 1
             m[pre + "depth_deviation"] = m[pre + "depth_mm"] / (EXP_DEPTH * 1e3) - 1
@@ -124,30 +145,6 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
         # the pool are not part of it, so the goal applies to the connected pool
         for k in ("pool_radius_deviation", "pool_depth_deviation"):
             crit[k] = {"value": abs(m[k]), "max": 0.05, "passed": abs(m[k]) <= 0.05}
-    end_dump = outdir / "spot.dump.end"
-    if end_dump.is_file():
-        # the liquid particles outside the pool at the end: droplets (links <= h)
-        from ..meltpool import connected_pool
-        from ..run import read_dump
-        f = read_dump(end_dump)[-1][1]
-        cp = connected_pool(np.c_[f["x"], f["y"], f["z"]], f["f_hub[4]"] > 0.5,
-                            link=float(cfg.get("hfac", 1.5)) * cfg["dx"],
-                            axis=(0.5 * LXY, 0.5 * LXY), top=LZ, spacing=cfg["dx"])
-        m["liquid_outside_pool"] = cp["outside"]
-        if "f_hub[13]" in f:
-            # what has melted so far (peak f_L > 0.5; solidified or still liquid) as a
-            # section of the spot shows it: the cluster under the beam, its radius at
-            # and below the original top face (the rim piled up above it and droplets
-            # landed on it are not the fusion line)
-            mz = connected_pool(np.c_[f["x"], f["y"], f["z"]], f["f_hub[13]"] > 0.5,
-                                link=float(cfg.get("hfac", 1.5)) * cfg["dx"],
-                                axis=(0.5 * LXY, 0.5 * LXY), top=LZ, spacing=cfg["dx"],
-                                radius_below=LZ)
-            m["melted_radius_mm"] = mz["radius"] * 1e3
-            m["melted_depth_mm"] = mz["depth"] * 1e3
-            m["melted_particles"] = mz["particles"]
-            for k, ref in (("radius", EXP_RADIUS), ("depth", EXP_DEPTH)):
-                m[f"melted_{k}_deviation"] = m[f"melted_{k}_mm"] / (ref * 1e3) - 1
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
     if plot:
         from ..meltpool import cross_section_png
