@@ -309,6 +309,16 @@ def test_spot_melting_short(tmp_path):
     # the connected pool is part of the liquid: it can only be smaller
     assert 0.2 < m["pool_radius_mm"] <= m["radius_mm"]
     assert 0.05 < m["pool_depth_mm"] <= m["depth_mm"]
+    # slm verify --measure on the folder runs nothing and reports the same metrics, but
+    # for the wall time (None: from the files only)
+    js2 = tmp_path / "measured.json"
+    r = subprocess.run([sys.executable, "-m", "lammps_slm.cli", "verify", "spot_melting",
+                        "--resolution", "short", "--measure", "--out", str(tmp_path / "spot"),
+                        "--json", str(js2)], capture_output=True, text=True)
+    assert r.returncode in (0, 1) and "--measure  (the run in" in r.stdout
+    mm = json.loads(js2.read_text())["metrics"]
+    assert mm.pop("wall_time_s") is None
+    assert mm == {k: v for k, v in m.items() if k != "wall_time_s"}
 
 
 def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):

@@ -262,6 +262,17 @@ def test_powder_track_continues_from_a_killed_run(tmp_path):
     assert mb["steps"] == ma["steps"]
     for k in ("t_end_s", "powder_melted_fraction", "laser_energy_J", "Tmax_peak_K"):
         assert mb[k] == pytest.approx(ma[k], rel=1e-9), k
+    # slm verify --measure on the continued folder runs nothing and reports what the
+    # continuation reported, but for its wall time (None: measured from the files only)
+    import json
+    from lammps_slm import cli
+    js = tmp_path / "b.json"
+    cli.main(["verify", "powder_track", "--measure", "--out", str(b), "--json", str(js),
+              "--var", "restart=latest"])
+    mm = json.loads(js.read_text())["metrics"]
+    assert mm["wall_time_s"] is None
+    assert {k: v for k, v in mm.items() if k != "wall_time_s"} == \
+        {k: v for k, v in json.loads(json.dumps(mb)).items() if k != "wall_time_s"}
 
     # a piece stopped by the deck's walltime (1 s of the runs, a fraction of the CI run to
     # 0.7 ms on any machine) writes .restart.c and a snapshot at its time t_s; continued
@@ -324,16 +335,33 @@ def test_powder_track_does_not_depend_on_the_skin(tmp_path):
     assert np.max(np.abs(T - sb["f_hub[2]"][ib])) <= 1e-11 * T.max()
 
 
+def test_verify_measure_of_a_folder_without_a_run(tmp_path, capsys):
+    """--measure on a folder that holds no run's files names what is missing."""
+    from lammps_slm import cli
+    assert cli.main(["verify", "spot_melting", "--measure", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path} holds no output of a run of this case" in err and "spot.dump.hist" in err
+    (tmp_path / "powder.json").write_text('{"input": {"dx": 1e-5, "seed": 1, "sizes": {"kind": "single"}}}')
+    assert cli.main(["verify", "powder_track", "--measure", "--out", str(tmp_path)]) == 2
+    assert "holds no output" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, message", [
     (["verify", "stefan", "--var", "dx=0.1"], "--var is not supported by this case"),
     (["verify", "spot_melting", "--var", "deposit"], "--var 'deposit': expected NAME=VALUE"),
     (["verify", "powder_track", "--var", "=5"], "--var '=5': expected NAME=VALUE"),
     (["verify", "powder_track", "--resolution", "fine"],
      "unknown resolution 'fine' (this case has ci, ci_range, medium, medium_range, paper"),
+    (["verify", "stefan", "--measure", "--out", "."],
+     "--measure is not supported by this case (cases that can measure a folder: "),
+    (["verify", "powder_track", "--measure"], "--out must name the folder of a run (got None)"),
+    (["verify", "spot_melting", "--measure", "--out", "no/such/dir"],
+     "--out must name the folder of a run (got 'no/such/dir')"),
 ])
 def test_verify_var_bad_input(argv, message, capsys):
     """slm verify refuses a --var it cannot pass to a deck, or a resolution the case does
-    not have, before running anything; the error lists the case's resolutions."""
+    not have, before running anything; the error lists the case's resolutions. --measure
+    only for the cases that can measure a folder, and only with --out naming one."""
     from lammps_slm import cli
     assert cli.main(argv) == 2
     assert message in capsys.readouterr().err

@@ -55,9 +55,30 @@ def cmd_verify(a):
         return 2
     out = Path(a.out or f"verify_{a.case}_{a.resolution}")
     extra = "".join(f" --var {k}={v}" for k, v in deck_vars.items())
-    print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}{extra}  (output in {out})")
-    res = mod.run(resolution=a.resolution, np_ranks=a.np, outdir=out,
-                  progress=None if a.quiet else _progress_printer(), **deck_vars)
+    if a.measure:
+        # the files of a run already there: a long run measured between its pieces
+        fn = getattr(mod, "measure_files", None)
+        have = ", ".join(n for n, m in CASES.items() if hasattr(m, "measure_files"))
+        if fn is None:
+            print(f"slm verify {a.case}: --measure is not supported by this case (cases "
+                  f"that can measure a folder: {have})", file=sys.stderr)
+            return 2
+        if not a.out or not out.is_dir():
+            print(f"slm verify {a.case} --measure: --out must name the folder of a run "
+                  f"(got {a.out!r})", file=sys.stderr)
+            return 2
+        print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}{extra} "
+              f"--measure  (the run in {out})")
+        try:
+            res = fn(out, resolution=a.resolution, np_ranks=a.np, **deck_vars)
+        except FileNotFoundError as e:
+            print(f"slm verify {a.case} --measure: {out} holds no output of a run of this "
+                  f"case that can be measured ({e})", file=sys.stderr)
+            return 2
+    else:
+        print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}{extra}  (output in {out})")
+        res = mod.run(resolution=a.resolution, np_ranks=a.np, outdir=out,
+                      progress=None if a.quiet else _progress_printer(), **deck_vars)
     print(summary(res))
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
@@ -232,6 +253,9 @@ def main(argv=None):
     v.add_argument("--json", help="write metrics, references and verdict to this file")
     v.add_argument("--out", help="output folder")
     v.add_argument("--quiet", action="store_true")
+    v.add_argument("--measure", action="store_true",
+                   help="run nothing: measure the run already in --out (finished, or the "
+                        "pieces of a long run so far; spot_melting, powder_track)")
     v.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
                    help="set a deck variable (cases with free deck variables: spot_melting, "
                         "powder_track, static_drop, square_droplet, marangoni_layer, "

@@ -103,6 +103,9 @@ def end_state(outdir):
     every few steps instead (meltevery), whose count is its first frame's."""
     outdir = Path(outdir)
     snaps = sorted(outdir.glob("track.dump.*us"), key=lambda p: int(re.findall(r"(\d+)us$", p.name)[0]))
+    if not snaps:
+        raise FileNotFoundError(f"no snapshot track.dump.<t>us in {outdir} (the deck writes them "
+                                "at 0.2, 0.4 and 0.7 ms and where a piece stops at its walltime)")
     end = read_dump(snaps[-1])[-1][1]
     if PEAK in end:
         order = np.argsort(end["id"], kind="stable")
@@ -385,6 +388,13 @@ def pieces_wall_time(outdir):
             total += sum(loops) + (cpu or 0.0)
             found = True
     return total if found else None
+
+
+def measure_files(outdir, resolution="ci", np_ranks=None, plot=True, **deck_vars):
+    """measure() of a run already in outdir (slm verify --measure), finished or the
+    pieces of a long one so far. Everything it needs is in the folder (dx and the powder
+    in powder.json), so deck variables change nothing here."""
+    return measure(outdir, resolution=resolution, np_ranks=np_ranks, plot=plot)
 
 
 def measure(outdir, resolution=None, np_ranks=None, wall=None, plot=True):

@@ -62,6 +62,14 @@ def run(resolution="ci", np_ranks=2, outdir=".", plot=True, progress=None, **dec
     return evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot)
 
 
+def measure_files(outdir, resolution="ci", np_ranks=None, plot=True, **deck_vars):
+    """evaluate() of a run already in outdir (slm verify --measure): finished, or the
+    pieces of a long one so far; the deck variables as they were given to run() (dx and
+    tpulse enter the measurement)."""
+    cfg = dict(RESOLUTIONS[resolution], **deck_vars)
+    return evaluate(outdir, Path(outdir) / "log.spot", cfg, resolution, np_ranks, None, plot)
+
+
 def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
     """The metrics, criteria and table of a finished run of the deck whose output
     (out=spot.dump) is in OUTDIR, e.g. one started by hand with 'slm run'."""
