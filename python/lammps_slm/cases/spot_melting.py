@@ -154,7 +154,8 @@ def evaluate(outdir, log, cfg, resolution, np_ranks, wall, plot=True):
         for k in ("pool_radius_deviation", "pool_depth_deviation"):
             crit[k] = {"value": abs(m[k]), "max": 0.05, "passed": abs(m[k]) <= 0.05}
     files = {"history": str(outdir / "spot.dump.hist"), "log": str(log)}
-    if plot:
+    # (a run that crashed, measured with --measure, has no end dump: no section then)
+    if plot and end_dump.is_file():
         from ..meltpool import cross_section_png
         # the x-z section through the beam axis: the particle row just beside it (the
         # axis lies between two rows); T clipped above the hottest pool the paper reports,
