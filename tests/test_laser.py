@@ -350,6 +350,10 @@ def test_spot_melting_fusion_line_of_a_cooling_run(tmp_path):
     assert m["fusion_depth_time_s"] == pytest.approx(3.2e-3)
     assert m["fusion_radius_mm"] == pytest.approx(0.5)
     assert m["fusion_depth_deviation"] == pytest.approx(0.2 * 3.2 / 3.0 / 0.26 - 1)
+    # a run that crashed has no end dump: measured with plot=True (slm verify --measure)
+    # it reports the history's metrics and draws no section
+    res = evaluate(tmp_path, tmp_path / "log.spot", {"dx": 25e-6}, "ci", 2, None, plot=True)
+    assert res["metrics"] == dict(m, wall_time_s=None) and "cross_section" not in res["files"]
     # the melted zone from the end dump's peak liquid fraction f_hub[13]: a bowl of
     # radius 0.3 mm and depth 0.1 mm, resolidified (f_hub[4] = 0), a melted rim one
     # spacing above the top face out to r = 0.45 mm (piled up, not the section's width)
