@@ -54,12 +54,13 @@ def cmd_verify(a):
               "variables are fixed by the resolution)", file=sys.stderr)
         return 2
     out = Path(a.out or f"verify_{a.case}_{a.resolution}")
-    extra = "".join(f" --var {k}={v}" for k, v in deck_vars.items())
+    head = f"slm verify {a.case} --resolution {a.resolution} --np {a.np}" + \
+        "".join(f" --var {k}={v}" for k, v in deck_vars.items())
     if a.measure:
         # the files of a run already there: a long run measured between its pieces
         fn = getattr(mod, "measure_files", None)
-        have = ", ".join(n for n, m in CASES.items() if hasattr(m, "measure_files"))
         if fn is None:
+            have = ", ".join(n for n, m in CASES.items() if hasattr(m, "measure_files"))
             print(f"slm verify {a.case}: --measure is not supported by this case (cases "
                   f"that can measure a folder: {have})", file=sys.stderr)
             return 2
@@ -67,8 +68,7 @@ def cmd_verify(a):
             print(f"slm verify {a.case} --measure: --out must name the folder of a run "
                   f"(got {a.out!r})", file=sys.stderr)
             return 2
-        print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}{extra} "
-              f"--measure  (the run in {out})")
+        print(f"{head} --measure  (the run in {out})")
         try:
             res = fn(out, resolution=a.resolution, np_ranks=a.np, **deck_vars)
         except FileNotFoundError as e:
@@ -76,7 +76,7 @@ def cmd_verify(a):
                   f"case that can be measured ({e})", file=sys.stderr)
             return 2
     else:
-        print(f"slm verify {a.case} --resolution {a.resolution} --np {a.np}{extra}  (output in {out})")
+        print(f"{head}  (output in {out})")
         res = mod.run(resolution=a.resolution, np_ranks=a.np, outdir=out,
                       progress=None if a.quiet else _progress_printer(), **deck_vars)
     print(summary(res))
