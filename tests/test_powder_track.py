@@ -60,6 +60,13 @@ def test_track_metrics_of_a_constructed_track():
     mh, _ = powder_track.track_metrics(fh, ids[keep], np.where(band, 1.0, 0.2)[keep], dx,
                                        x_beam, yc, x0=0.0, r_laser=30e-6)
     assert mh["substrate_band_width_mean_um"] == pytest.approx((W - 4 * dx) * 1e6, rel=1e-12)
+    # the centre line's height: the top layer (1.5 dx above z = 0) everywhere, then the
+    # hole's floor (-2.5 dx) in 4 of the 6 columns within r_L/2 = 3 dx of the axis
+    for mm, h in ((m, 1.5 * dx), (mh, -2.5 * dx)):
+        assert mm["track_height_mean_um"] == pytest.approx(h * 1e6, rel=1e-12)
+        assert mm["track_height_min_um"] == pytest.approx(h * 1e6, rel=1e-12)
+        assert mm["track_height_std_um"] == pytest.approx(0.0, abs=1e-9)
+        assert mm["plate_exposed_columns"] == 0
     # everything melted: the band is the box's width, and saturated in every slice
     mf, _ = powder_track.track_metrics(f, ids, np.ones(len(ids)), dx, x_beam, yc, x0=0.0,
                                        r_laser=30e-6)
@@ -70,6 +77,34 @@ def test_track_metrics_of_a_constructed_track():
     m2, _ = powder_track.track_metrics(f, ids, np.where(band & ~cut, 1.0, 0.0), dx, x_beam, yc,
                                        x0=0.0, r_laser=30e-6)
     assert m2["track_gaps"] == 3
+
+
+def test_track_height_finds_the_bare_build_plate():
+    """The melt carried off everything above the build plate (the bottom layer, type 3)
+    in the 4 centre columns |y - yc| < 2 dx along the whole track: 4 bare columns per dx
+    of x in every slice, and the median height of the 6 centre columns is the plate's
+    top; one spatter particle above the axis leaves the median where it is."""
+    dx, nx, ny, nz = 5e-6, 100, 32, 6
+    f = _lattice_frame(nx, ny, nz, dx)
+    f["type"] = np.where(f["z"] < -3 * dx, powder_track.PLATE_TYPE, f["type"])
+    yc = 0.5 * ny * dx
+    keep = ~((np.abs(f["y"] - yc) < 2 * dx) & (f["z"] > -3 * dx))
+    f = {k: v[keep] for k, v in f.items()}
+    ids = f["id"].astype(np.int64)
+    peak = np.zeros(len(ids))
+    m, _ = powder_track.track_metrics(f, ids, peak, dx, nx * dx, yc, x0=0.0, r_laser=30e-6)
+    assert m["plate_exposed_columns"] == 4 * 2 * m["slices"]     # 2 columns of x per slice
+    assert m["track_height_mean_um"] == pytest.approx(-3.5 * dx * 1e6, rel=1e-12)
+    # a spatter particle high above one bare column: the slice's median stays on the
+    # plate (7 of its 12 centre columns are still bare), the column no longer counts
+    fs = {k: np.r_[v, v[:1]] for k, v in f.items()}
+    fs["id"][-1], fs["type"][-1] = f["id"].max() + 1, 2
+    fs["x"][-1], fs["y"][-1], fs["z"][-1] = 50.5 * dx, yc + 0.5 * dx, 20 * dx
+    ms, _ = powder_track.track_metrics(fs, np.sort(fs["id"].astype(np.int64)),
+                                       np.zeros(len(fs["id"])), dx, nx * dx, yc, x0=0.0,
+                                       r_laser=30e-6)
+    assert ms["track_height_mean_um"] == pytest.approx(m["track_height_mean_um"], rel=1e-12)
+    assert ms["plate_exposed_columns"] == m["plate_exposed_columns"] - 1
 
 
 def test_extent_parts_of_a_constructed_track():

@@ -127,6 +127,29 @@ def _slices(x0, r_laser, x_beam, bin_width):
     return lo, hi, np.arange(lo, hi + 0.5 * bin_width, bin_width)
 
 
+PLATE_TYPE = 3    # the build plate's particles (examples/powder_track: held solid, never melt)
+
+
+def centre_heights(x, y, z, typ, dx, yc, edges, half_width):
+    """The solidified track's top along its centre line, per slice (edges along x): the
+    median over the dx columns (x, y) with |y - yc| < half_width of each column's highest
+    particle, as height above the substrate's top face z = 0 (NaN for a slice without
+    columns), and the number of those columns whose highest particle is the build
+    plate's: the melt has left nothing of the substrate or the powder above it. A few
+    spatter particles above a column do not move the median."""
+    col = np.c_[np.floor(x / dx), np.floor(y / dx)].astype(np.int64)
+    order = np.lexsort((-z, col[:, 1], col[:, 0]))
+    c = col[order]
+    top = order[np.r_[True, np.any(c[1:] != c[:-1], axis=1)]] if len(order) else order
+    top = top[np.abs(y[top] - yc) < half_width]
+    heights, bare = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        t = top[(x[top] >= a) & (x[top] < b)]
+        heights.append(float(np.median(z[t])) if t.size else float("nan"))
+        bare.append(int(np.count_nonzero(typ[t] == PLATE_TYPE)))
+    return np.asarray(heights), np.asarray(bare)
+
+
 def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_width=BIN,
                   box_y=GEOMETRY["box"][1]):
     """Melt-track metrics from the end state (a dump frame) and the peak f_L.
@@ -136,8 +159,10 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     peak liquid fraction exceeded 1/2 (the model's phase switch). Per slice: the
     widths (y extent of the melted particles + dx, of all and of the substrate's), the
     band widths (band_width of the surface of all particles and of the substrate's;
-    band_saturated counts the bands in which every column melted) and the
-    depth below the substrate's top."""
+    band_saturated counts the bands in which every column melted), the
+    depth below the substrate's top, and the track's height on its centre line
+    (centre_heights within r_L/2 of it; plate_exposed_columns counts the columns
+    there whose top is the bare build plate)."""
     x, y, z, typ = _by_id(end, ids)
     melted = peak > 0.5
     powder = typ == 2
@@ -162,6 +187,7 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
     widths, sub_widths, depths, bands, sub_bands = map(
         np.asarray, (widths, sub_widths, depths, bands, sub_bands))
     swath = powder & (np.abs(y - yc) <= r_laser) & (x >= lo) & (x < hi)
+    heights, bare = centre_heights(x, y, z, typ, dx, yc, edges, 0.5 * r_laser)
 
     def um(f, a):
         # NaN before the beam has left a measured slice behind it (an early tend)
@@ -180,6 +206,10 @@ def track_metrics(end, ids, peak, dx, x_beam, yc, x0=X0, r_laser=R_LASER, bin_wi
         "melt_depth_mean_um": um(np.mean, depths),
         "melt_depth_max_um": um(np.max, depths),
         "track_gaps": int(gaps),
+        "track_height_mean_um": um(np.mean, heights),
+        "track_height_std_um": um(np.std, heights),
+        "track_height_min_um": um(np.min, heights),
+        "plate_exposed_columns": int(bare.sum()),
         "powder_melted_fraction": float(melted[powder].sum() / max(1, powder.sum())),
         "powder_melted_fraction_in_beam_swath": float(melted[swath].sum() / max(1, swath.sum())),
     }, {"widths": widths, "edges": edges}
