@@ -4,7 +4,9 @@ Snapshots (the deck's write_dump at 0.2/0.4/0.7 ms): the pool and the detached d
 their speeds and compression rho/rho0(T) - 1 (lammps_slm.cases.powder_track.drop_stats),
 and the pool's flow: the mean velocity of 10 um cubes against the particles' deviation
 from it (powder_track.pool_flow); with --surface, the surface temperature along the
-track's centre line near the beam (powder_track.surface_profile):
+track's centre line near the beam (powder_track.surface_profile); with --drift, the
+melt's mean vx along the centre line near the beam, at its surface and below
+(powder_track.pool_drift):
 
     python bench/powder_drops.py --dx 5e-6 RUN/track.dump.200us RUN/track.dump.400us
 
@@ -56,9 +58,18 @@ def main(argv=None):
     ap.add_argument("--every", type=int, default=20)
     ap.add_argument("--surface", action="store_true",
                     help="the surface temperature along the centre line near the beam")
+    ap.add_argument("--drift", action="store_true",
+                    help="the melt's mean vx along the centre line near the beam")
     a = ap.parse_args(argv)
     for p in a.snapshots:
         _, fr = read_dump(p)[-1]
+        if a.drift:
+            xb = powder_track.beam_x(fr["time"])
+            box_y = powder_track.GEOMETRY["box"][1]
+            print(f"{p}: melt within 15 um of the centre line, x - x_beam (um): particles, "
+                  "mean vx of all / surface / below (m/s)")
+            for u, n, v, vt, vb in powder_track.pool_drift(fr, a.dx, xb, 0.5 * box_y):
+                print(f"  {round(u * 1e6):+5d}: {n:5d}  {v:+.3f} / {vt:+.3f} / {vb:+.3f}")
         if a.surface:
             xb = powder_track.beam_x(fr["time"])
             box_y = powder_track.GEOMETRY["box"][1]

@@ -475,6 +475,26 @@ def test_surface_profile_of_a_constructed_snapshot():
     assert np.allclose(grad, G, rtol=1e-9)
 
 
+def test_pool_drift_separates_the_surface_from_the_bulk():
+    """A liquid block behind the beam whose top layer moves backwards at 0.2 m/s and
+    whose lower layers move forwards at 0.7 m/s, beside solid that rests: each 20 um bin
+    holds the block's particles within 15 um of the axis, with the surface's, the
+    bulk's and the weighted mean vx; a bin without liquid is left out."""
+    dx, nx, ny, nz = 5e-6, 100, 32, 6
+    f = _lattice_frame(nx, ny, nz, dx)
+    yc, x_beam = 0.5 * ny * dx, 300e-6
+    liq = (f["x"] > x_beam - 100e-6) & (f["x"] < x_beam)
+    topz = f["z"].max()
+    f["f_hub[3]"] = np.where(liq, 1.0, 0.0)
+    f["vx"] = np.where(liq, np.where(f["z"] == topz, -0.2, 0.7), 0.0)
+    rows = powder_track.pool_drift(f, dx, x_beam, yc)
+    assert [round(r[0] * 1e6) for r in rows] == [-100, -80, -60, -40, -20]
+    for u, n, v, vt, vb in rows:
+        assert n == 4 * 6 * nz                # 4 x columns, 6 y columns (|y - yc| < 3 dx)
+        assert vt == pytest.approx(-0.2) and vb == pytest.approx(0.7)
+        assert v == pytest.approx((-0.2 + 0.7 * (nz - 1)) / nz)
+
+
 def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):
     """bench/powder_drops.py --fast: a dump_modify thresh dump whose first frame holds
     no atom, then a free pair of particles with opposite forces plus gravity: one

@@ -130,6 +130,16 @@ def _slices(x0, r_laser, x_beam, bin_width):
 PLATE_TYPE = 3    # the build plate's particles (examples/powder_track: held solid, never melt)
 
 
+def column_tops(x, y, z, dx):
+    """Indices of the highest particle of each dx column (x, y)."""
+    col = np.c_[np.floor(x / dx), np.floor(y / dx)].astype(np.int64)
+    order = np.lexsort((-z, col[:, 1], col[:, 0]))
+    if not len(order):
+        return order
+    c = col[order]
+    return order[np.r_[True, np.any(c[1:] != c[:-1], axis=1)]]
+
+
 def centre_heights(x, y, z, typ, dx, yc, edges, half_width):
     """The solidified track's top along its centre line, per slice (edges along x): the
     median over the dx columns (x, y) with |y - yc| < half_width of each column's highest
@@ -137,10 +147,7 @@ def centre_heights(x, y, z, typ, dx, yc, edges, half_width):
     columns), and the number of those columns whose highest particle is the build
     plate's: the melt has left nothing of the substrate or the powder above it. A few
     spatter particles above a column do not move the median."""
-    col = np.c_[np.floor(x / dx), np.floor(y / dx)].astype(np.int64)
-    order = np.lexsort((-z, col[:, 1], col[:, 0]))
-    c = col[order]
-    top = order[np.r_[True, np.any(c[1:] != c[:-1], axis=1)]] if len(order) else order
+    top = column_tops(x, y, z, dx)
     top = top[np.abs(y[top] - yc) < half_width]
     heights, bare = [], []
     for a, b in zip(edges[:-1], edges[1:]):
@@ -268,10 +275,7 @@ def surface_profile(frame, dx, x_beam, yc, half_width=10e-6, bin_width=5e-6,
     bin's mean x - x_beam, T and z of the surface, and |dT/dx| (finite differences
     between the bins)."""
     x, y, z, T = frame["x"], frame["y"], frame["z"], frame["f_hub[2]"]
-    col = np.c_[np.floor(x / dx), np.floor(y / dx)].astype(np.int64)
-    order = np.lexsort((-z, col[:, 1], col[:, 0]))
-    c = col[order]
-    top = order[np.r_[True, np.any(c[1:] != c[:-1], axis=1)]]
+    top = column_tops(x, y, z, dx)
     top = top[np.abs(y[top] - yc) < half_width]
     edges = np.arange(x_beam - behind, x_beam + ahead + 0.5 * bin_width, bin_width)
     k = np.digitize(x[top], edges) - 1
@@ -283,6 +287,29 @@ def surface_profile(frame, dx, x_beam, yc, half_width=10e-6, bin_width=5e-6,
     xr = np.bincount(k[ok], x[top][ok], minlength=len(n))[has] / n[has] - x_beam
     grad = np.abs(np.gradient(tb, xr)) if len(xr) > 1 else np.zeros(len(xr))
     return xr, tb, zb, grad
+
+
+def pool_drift(frame, dx, x_beam, yc, half_width=15e-6, bin_width=20e-6, behind=120e-6,
+               ahead=40e-6):
+    """How the melt moves along the track near the beam: the liquid (f_L > 1/2) within
+    half_width of the centre line, in bins of bin_width from x_beam - behind to x_beam +
+    ahead. Rows (x - x_beam at the bin's start, liquid particles, their mean vx, the
+    mean vx of those at the top of their dx column, of the others). The Marangoni stress
+    of d sigma/dT < 0 drives the surface from the beam backwards (vx < 0 behind it); a
+    bulk that moves forward at about the scan speed is a mass of melt carried along
+    with the beam."""
+    x, y, z, vx, fl = (np.asarray(frame[c]) for c in ("x", "y", "z", "vx", "f_hub[3]"))
+    top = np.zeros(len(x), bool)
+    top[column_tops(x, y, z, dx)] = True
+    liq = (fl > 0.5) & (np.abs(y - yc) < half_width)
+    rows = []
+    for a in np.arange(x_beam - behind, x_beam + ahead - 0.5 * bin_width, bin_width):
+        s = liq & (x >= a) & (x < a + bin_width)
+        if not s.any():
+            continue
+        mean = lambda sel: float(vx[sel].mean()) if sel.any() else float("nan")  # noqa: E731
+        rows.append((float(a - x_beam), int(s.sum()), mean(s), mean(s & top), mean(s & ~top)))
+    return rows
 
 
 def drop_stats(frame, dx, rho0=8020.0, beta=1.06e-5, t_ref=298.0):
