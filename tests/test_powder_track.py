@@ -493,6 +493,12 @@ def test_pool_drift_separates_the_surface_from_the_bulk():
         assert n == 4 * 6 * nz                # 4 x columns, 6 y columns (|y - yc| < 3 dx)
         assert vt == pytest.approx(-0.2) and vb == pytest.approx(0.7)
         assert v == pytest.approx((-0.2 + 0.7 * (nz - 1)) / nz)
+    # the bulk over the 100 um behind the beam: 0.7 m/s; a frame without velocities
+    d = powder_track.drift_metrics(f, dx, x_beam, yc)
+    assert d["melt_bulk_vx_min_m_s"] == pytest.approx(0.7)
+    assert d["melt_bulk_vx_max_m_s"] == pytest.approx(0.7)
+    g = {k: v for k, v in f.items() if k != "vx"}
+    assert powder_track.drift_metrics(g, dx, x_beam, yc)["melt_bulk_vx_max_m_s"] is None
 
 
 def test_powder_drops_reads_a_fast_dump_with_empty_frames(tmp_path):

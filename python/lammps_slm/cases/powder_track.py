@@ -312,6 +312,18 @@ def pool_drift(frame, dx, x_beam, yc, half_width=15e-6, bin_width=20e-6, behind=
     return rows
 
 
+def drift_metrics(frame, dx, x_beam, yc, behind=100e-6):
+    """The range of the melt's bulk vx (pool_drift, below the surface) over the 20 um
+    bins from x_beam - behind to the beam: near the scan speed, the melt is carried
+    along with the beam. None for a frame without velocities or melt there."""
+    if "vx" not in frame or "f_hub[3]" not in frame:
+        return {"melt_bulk_vx_min_m_s": None, "melt_bulk_vx_max_m_s": None}
+    v = [vb for u, _, _, _, vb in pool_drift(frame, dx, x_beam, yc)
+         if -behind - 1e-9 <= u < -1e-9 and np.isfinite(vb)]
+    return {"melt_bulk_vx_min_m_s": float(min(v)) if v else None,
+            "melt_bulk_vx_max_m_s": float(max(v)) if v else None}
+
+
 def drop_stats(frame, dx, rho0=8020.0, beta=1.06e-5, t_ref=298.0):
     """The liquid of a snapshot (write_dump of the deck: c_rho, f_hub[2] = T,
     f_hub[3] = f_L), split into the pool (clusters of particles closer than 1.5 dx
@@ -489,6 +501,7 @@ def measure(outdir, resolution=None, np_ranks=None, wall=None, plot=True):
          "energy_residual_rel": float(abs(hist["residual"][-1]) / hist["laser_energy"][-1]),
          "lost_particles": int(n_start - len(end["id"]))}
     m.update(tm)
+    m.update(drift_metrics(end, dx, x_beam, yc))
     crit = {"energy_residual_rel": {"value": m["energy_residual_rel"], "max": 0.01,
                                     "passed": m["energy_residual_rel"] <= 0.01},
             "no_particle_lost": {"value": m["lost_particles"], "max": 0,
