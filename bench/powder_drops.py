@@ -63,16 +63,14 @@ def main(argv=None):
     a = ap.parse_args(argv)
     for p in a.snapshots:
         _, fr = read_dump(p)[-1]
+        xb = powder_track.beam_x(fr["time"])
+        box_y = powder_track.GEOMETRY["box"][1]
         if a.drift:
-            xb = powder_track.beam_x(fr["time"])
-            box_y = powder_track.GEOMETRY["box"][1]
             print(f"{p}: melt within 15 um of the centre line, x - x_beam (um): particles, "
                   "mean vx of all / surface / below (m/s)")
             for u, n, v, vt, vb in powder_track.pool_drift(fr, a.dx, xb, 0.5 * box_y):
                 print(f"  {round(u * 1e6):+5d}: {n:5d}  {v:+.3f} / {vt:+.3f} / {vb:+.3f}")
         if a.surface:
-            xb = powder_track.beam_x(fr["time"])
-            box_y = powder_track.GEOMETRY["box"][1]
             xr, tb, zb, g = powder_track.surface_profile(fr, a.dx, xb, 0.5 * box_y)
             near = np.abs(xr) < 40e-6
             print(f"{p}: surface on the centre line, x - x_beam (um): T (K) / z (um)\n  " +

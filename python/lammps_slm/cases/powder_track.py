@@ -302,13 +302,13 @@ def pool_drift(frame, dx, x_beam, yc, half_width=15e-6, bin_width=20e-6, behind=
     top = np.zeros(len(x), bool)
     top[column_tops(x, y, z, dx)] = True
     liq = (fl > 0.5) & (np.abs(y - yc) < half_width)
+    def mean(sel):
+        return float(vx[sel].mean()) if sel.any() else float("nan")
     rows = []
     for a in np.arange(x_beam - behind, x_beam + ahead - 0.5 * bin_width, bin_width):
         s = liq & (x >= a) & (x < a + bin_width)
-        if not s.any():
-            continue
-        mean = lambda sel: float(vx[sel].mean()) if sel.any() else float("nan")  # noqa: E731
-        rows.append((float(a - x_beam), int(s.sum()), mean(s), mean(s & top), mean(s & ~top)))
+        if s.any():
+            rows.append((float(a - x_beam), int(s.sum()), mean(s), mean(s & top), mean(s & ~top)))
     return rows
 
 
@@ -318,8 +318,8 @@ def drift_metrics(frame, dx, x_beam, yc, behind=100e-6):
     along with the beam. None for a frame without velocities or melt there."""
     if "vx" not in frame or "f_hub[3]" not in frame:
         return {"melt_bulk_vx_min_m_s": None, "melt_bulk_vx_max_m_s": None}
-    v = [vb for u, _, _, _, vb in pool_drift(frame, dx, x_beam, yc)
-         if -behind - 1e-9 <= u < -1e-9 and np.isfinite(vb)]
+    v = [vb for _, _, _, _, vb in pool_drift(frame, dx, x_beam, yc, behind=behind, ahead=0.0)
+         if np.isfinite(vb)]
     return {"melt_bulk_vx_min_m_s": float(min(v)) if v else None,
             "melt_bulk_vx_max_m_s": float(max(v)) if v else None}
 
