@@ -234,6 +234,55 @@ def _powder_tail(a, layer, how):
     return 0
 
 
+def cmd_scanpath(a):
+    """Write a hatch pattern as a scan path file, or summarise an existing one."""
+    from . import scanpath
+    try:
+        if a.action == "info":
+            if a.file is None:
+                raise scanpath.ScanPathError("info", "FILE", "needs a path file")
+            path = scanpath.read(a.file)
+            region = None
+        else:
+            if a.file is not None:
+                raise scanpath.ScanPathError("hatch", a.file, "takes no file (it writes --out)")
+            missing = [o for o, v in (("--region", a.region), ("--spacing", a.spacing),
+                                      ("--speed", a.speed), ("--power", a.power)) if v is None]
+            if missing:
+                raise scanpath.ScanPathError(missing[0], "none", "is required by 'hatch'")
+            region = a.region
+            path = scanpath.hatch(region=region, spacing=a.spacing, speed=a.speed,
+                                  power=a.power, angle=a.angle, pattern=a.pattern,
+                                  inset=a.inset, contour=a.contour, jump_speed=a.jump_speed,
+                                  delay=a.delay, min_length=a.min_length)
+    except scanpath.ScanPathError as err:
+        opt = ("--" + err.option.replace("_", "-") if err.option in scanpath.HATCH_OPTIONS
+               else err.option)
+        print(f"slm scanpath: {opt} {err.value}: {err.why}", file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(f"slm scanpath: {err}", file=sys.stderr)
+        return 2
+    info = path.summary()
+    if a.action == "hatch":
+        path.write(a.out)
+    print(f"{info['vectors']} vectors in {info['segments']} segments "
+          f"({info['instant_jumps']} instantaneous jumps): scanned {info['scanned_length_m']:.6g} m "
+          f"in {info['duration_s']:.6g} s (laser on {info['on_time_s']:.6g} s), "
+          f"emitted {info['energy_J']:.6g} J")
+    b = info["bounds_m"]
+    print(f"beam within x {b[0]:.6g}..{b[1]:.6g} m, y {b[2]:.6g}..{b[3]:.6g} m")
+    if a.action == "hatch":
+        print(f"path file {a.out}")
+    if a.json:
+        Path(a.json).write_text(json.dumps(info, indent=1) + "\n")
+        print(f"report {a.json}")
+    if a.plot:
+        scanpath.plot(path, a.plot, region=region)
+        print(f"plot {a.plot}")
+    return 0
+
+
 def cmd_plugin_path(a):
     from . import plugin_path
     print(plugin_path())
@@ -324,6 +373,41 @@ def main(argv=None):
     w.add_argument("--data", default="powder.data", help="data file (default powder.data)")
     w.add_argument("--json", help="JSON report")
     w.set_defaults(func=cmd_powder)
+
+    sp = sub.add_parser("scanpath", help="write a hatch pattern as a scan path for fix "
+                        "slm/laser, or summarise a path file",
+                        description="'hatch' lays the scan vectors of one layer over a "
+                        "rectangle and writes them as a scan path file for fix slm/laser "
+                        "(keyword path); 'info FILE' summarises an existing file "
+                        "(doc/scanpath.md). Lengths in m, speeds in m/s, power in W, "
+                        "times in s.")
+    sp._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+    sp.add_argument("action", choices=("hatch", "info"))
+    sp.add_argument("file", nargs="?", help="of info: the path file")
+    sp.add_argument("--region", nargs=4, type=float, metavar=("X0", "X1", "Y0", "Y1"),
+                    help="the rectangle to hatch")
+    sp.add_argument("--spacing", type=float, help="hatch distance between vectors (m)")
+    sp.add_argument("--speed", type=float, help="scan speed (m/s)")
+    sp.add_argument("--power", type=float, help="laser power (W)")
+    sp.add_argument("--angle", type=float, default=0.0,
+                    help="direction of the vectors from the x axis (degrees, default 0)")
+    sp.add_argument("--pattern", default="serpentine",
+                    help="serpentine (default: every second vector reversed) or raster")
+    sp.add_argument("--inset", type=float, default=0.0,
+                    help="the vectors end this far inside the region (m, default 0)")
+    sp.add_argument("--contour", type=float, default=None,
+                    help="first scan the region's outline shrunk by this distance (m)")
+    sp.add_argument("--jump-speed", type=float, default=None,
+                    help="laser-off moves between vectors at this speed (default: "
+                    "instantaneous jumps)")
+    sp.add_argument("--delay", type=float, default=0.0,
+                    help="laser-off dwell at the end of each vector (s, default 0)")
+    sp.add_argument("--min-length", type=float, default=0.0,
+                    help="leave out vectors not longer than this (m, default 0: keep all)")
+    sp.add_argument("--out", default="scan.path", help="path file (default scan.path)")
+    sp.add_argument("--json", help="JSON summary")
+    sp.add_argument("--plot", help="PNG of the path")
+    sp.set_defaults(func=cmd_scanpath)
 
     pp = sub.add_parser("plugin-path", help="print the path of slmplugin.so")
     pp.set_defaults(func=cmd_plugin_path)
