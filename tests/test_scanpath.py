@@ -132,6 +132,7 @@ def test_write_read_round_trip(tmp_path):
     (dict(delay=-1e-6), "delay"),
     (dict(angle=float("nan")), "angle"),
     (dict(min_length=1.0), "min_length"),
+    (dict(spacing=1e-12), "spacing"),
 ])
 def test_bad_hatch_input(kwargs, option):
     args = dict(region=REGION, spacing=50e-6, speed=1.0, power=100.0)

@@ -18,6 +18,7 @@ from pathlib import Path
 __all__ = ["Segment", "ScanPath", "ScanPathError", "hatch", "read", "PATTERNS"]
 
 PATTERNS = ("serpentine", "raster")
+MAX_VECTORS = 1_000_000    # a bound on hatch()'s work (a spacing typo of 1e-12 m)
 # hatch()'s parameters (the command line's options are --NAME, _ as -)
 HATCH_OPTIONS = ("region", "spacing", "speed", "power", "angle", "pattern", "inset", "contour",
                  "jump_speed", "delay", "min_length")
@@ -317,7 +318,11 @@ def hatch(region, spacing, speed, power, angle=0.0, pattern="serpentine", inset=
     corners = [(rect[i], rect[j]) for i in (0, 1) for j in (2, 3)]
     s = [(px - cx) * nx + (py - cy) * ny for px, py in corners]
     extent = max(s) - min(s)
-    n_lines = int(math.floor(extent / spacing * (1 + 1e-12))) + 1
+    count = extent / spacing
+    if count > MAX_VECTORS:
+        raise ScanPathError("spacing", spacing, f"gives {count:.3g} vectors over the region "
+                            f"(at most {MAX_VECTORS})")
+    n_lines = int(math.floor(count * (1 + 1e-12))) + 1
     # a line that only touches a corner has no length
     min_len = max(min_length, 1e-9 * math.hypot(rect[1] - rect[0], rect[3] - rect[2]))
     vecs = []
