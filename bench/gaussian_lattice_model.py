@@ -6,7 +6,8 @@ Laplacian (cubic spline, h = 1.5 dx, eta = 0.1 h) over each lattice layer, adds 
 mirror images of `surface image`, deposits the Beer-Lambert shares of each layer and
 integrates in time. It compares the layer temperatures with a fine finite-difference
 solution of the continuum problem, and does the same with the three-point stencil.
-Usage: python bench/gaussian_lattice_model.py  (about 20 s; doc/verification.md).
+Usage: python bench/gaussian_lattice_model.py  (about 40 s; doc/verification.md). It
+also gives the top layer's error for other kernel widths h/dx.
 """
 
 import numpy as np
@@ -79,9 +80,11 @@ def lattice(M, shares, times):
     return np.array(out)
 
 
-def errors(stencil="sph", alpha_dx=2.5, times=(0.6, 1.2, 1.8, 3.0, 6.0, 12.0, 18.0), n=60):
-    """Relative error of the first four layers at each time (times in dx^2/kappa)."""
-    g = layer_sums() if stencil == "sph" else {1: 1.0}
+def errors(stencil="sph", alpha_dx=2.5, times=(0.6, 1.2, 1.8, 3.0, 6.0, 12.0, 18.0), n=60,
+           hfac=1.5):
+    """Relative error of the first four layers at each time (times in dx^2/kappa);
+    stencil 'sph' with h = hfac dx, or 'three-point'."""
+    g = layer_sums(hfac) if stencil == "sph" else {1: 1.0}
     M = operator(g, n)
     return lattice(M, beer_lambert_shares(alpha_dx, n), times) / continuum(times, alpha_dx, n) - 1
 
@@ -97,3 +100,9 @@ if __name__ == "__main__":
         print(stencil, "relative error of layers 1-4; t in dx^2/kappa (0.166 ms at dx = 25 um)")
         for t, e in zip(times, errors(stencil, times=times)):
             print(f"  t = {t:5.1f}", " ".join(f"{v:+.4f}" for v in e))
+    print("top layer against h/dx: second moment, k^4 coefficient, worst error")
+    for hfac in (1.0, 1.1, 1.2, 1.3, 1.5):
+        g = layer_sums(hfac)
+        e = errors(times=times, hfac=hfac)[:, 0]
+        print(f"  h = {hfac} dx: {sum(v * D * D for D, v in g.items()):.4f} "
+              f"{sum(v * D ** 4 for D, v in g.items()) / 12:.4f} {e[np.argmax(np.abs(e))]:+.4f}")

@@ -15,11 +15,13 @@ FLUID = ("density 1000 law constant cp 4000 k 0.6 state {state} "
          "viscosity 0.1 sound_speed 2 beta 0 T_ref 300")
 
 
-def verify(case, tmp_path, np_=2):
+def verify(case, tmp_path, np_=2, variables=()):
+    """slm verify CASE (at the CI resolution) with deck variables NAME=VALUE."""
     js = tmp_path / f"{case}.json"
     # exit status 1 means "a criterion failed": the tests assert the metrics themselves
     r = subprocess.run([sys.executable, "-m", "lammps_slm.cli", "verify", case, "--np",
-                        str(np_), "--quiet", "--out", str(tmp_path / case), "--json", str(js)])
+                        str(np_), "--quiet", "--out", str(tmp_path / case), "--json", str(js)]
+                       + [f"--var={v}" for v in variables])
     assert r.returncode in (0, 1)
     return json.loads(js.read_text())
 

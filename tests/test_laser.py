@@ -60,12 +60,27 @@ def test_gaussian_conduction(tmp_path):
     assert m["energy_balance_rel"] <= 1e-9
 
 
+@pytest.mark.mpi
+def test_gaussian_conduction_narrow_kernel(tmp_path):
+    """The same case with h = 1.1 dx (--var hfac=1.1), whose layer sums have nearly the
+    three-point stencil's dispersion and the exact second moment (to 0.3 %): the top
+    layer on the axis is within 2 % of the analytic rise at every time from 0.1 ms
+    (measured 1.1 %), the layers below within 1 % at 3 ms (0.3 %). So the deposit, the
+    surface images and the sums are right, and the deck's +4.6 % with h = 1.5 dx is the
+    wider kernel's dispersion (doc/verification.md)."""
+    m = verify("gaussian_conduction", tmp_path, np_=1, variables=["hfac=1.1"])["metrics"]
+    assert m["max_rel_error_top_layer"] <= 0.02
+    assert m["max_rel_error_layers_2_to_8_end"] <= 0.01
+    assert m["energy_balance_rel"] <= 1e-9
+
+
 def test_lattice_model():
     """bench/gaussian_lattice_model.py, the 1-D model of the conduction lattice sums
     behind the top-layer figure of doc/verification.md: the layer sums have the exact
     second moment (to 0.2 %); with the same images and deposit, the three-point
     stencil's top layer is within 1 % of the continuum from 0.6 dx^2/kappa on, and the
-    SPH stencil's (h = 1.5 dx) is 3-4.5 % hot at 1.8 dx^2/kappa (0.3 ms at dx = 25 um)."""
+    SPH stencil's (h = 1.5 dx) is 3-4.5 % hot at 1.8 dx^2/kappa (0.3 ms at dx = 25 um),
+    and with h = 1.1 dx within 1 %."""
     sys.path.insert(0, str(REPO / "bench"))
     import gaussian_lattice_model as model
     g = model.layer_sums()
@@ -76,6 +91,10 @@ def test_lattice_model():
     e = model.errors("sph", times=times)
     assert 0.03 < e[1, 0] < 0.045
     assert e[2, 0] < e[1, 0]  # the error decays
+    # h = 1.1 dx: nearly the three-point dispersion, the second moment within 0.3 %
+    g11 = model.layer_sums(1.1)
+    assert abs(sum(v * D * D for D, v in g11.items()) - 1) < 3e-3
+    assert np.max(np.abs(model.errors("sph", times=times, hfac=1.1)[:, 0])) < 0.01
 
 
 # --- a small laser-melting deck for invariance and restart: a steel slab whose
