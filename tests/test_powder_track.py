@@ -545,6 +545,28 @@ def test_pieces_wall_time_sums_the_logs(tmp_path):
     assert powder_track.pieces_wall_time(tmp_path) == 3730 + 100.5
 
 
+def test_undisturbed_wall_time_of_constructed_pieces(tmp_path):
+    """Two pieces at 10 s per 100 steps, the second restarted 100 steps before the first
+    ended (the overlap counts once, the later piece's), with one interval paused for
+    500 s and one slow by 12 % (kept): 21 intervals, 211.2 s, one replaced standing for
+    490 s; a uniformly slower stretch is no disturbance."""
+    def piece(first, n, paused=(), slow=()):
+        cpu, rows = 0.0, [f"  {first} 0 0"]
+        for k in range(n):
+            cpu += 10.0 + (490.0 if k in paused else 0.0) + (1.2 if k in slow else 0.0)
+            rows.append(f"  {first + 100 * (k + 1)} 0 {cpu}")
+        return "LAMMPS\n   Step Time CPU\n" + "\n".join(rows) + "\n"
+    (tmp_path / "log.track.1").write_text(piece(0, 12, paused=(5,)))
+    (tmp_path / "log.track").write_text(piece(1100, 10, slow=(3,)))
+    costs = powder_track.pieces_step_costs(tmp_path)
+    assert [c[0] for c in costs] == list(range(0, 2100, 100))
+    total, replaced, extra = powder_track.undisturbed_wall_time(costs)
+    assert replaced == 1 and extra == pytest.approx(490.0)
+    assert total == pytest.approx(21 * 10.0 + 1.2)
+    slower = [(s, n, 10.0 if s < 1000 else 13.0) for s, n, _ in costs]
+    assert powder_track.undisturbed_wall_time(slower)[1] == 0
+
+
 def test_log_runs_last_step_and_thermo_of_a_constructed_log(tmp_path):
     """The one log parser: two finished runs and a third killed after two thermo rows.
     The second run was stopped by the timer 7 steps after its last thermo row (Loop

@@ -459,6 +459,49 @@ def pieces_wall_time(outdir):
     return total if found else None
 
 
+def pieces_step_costs(outdir):
+    """Every thermo interval of every piece (log.track*): (first step, steps, seconds
+    of wall time), from the thermo `cpu` column within each run, sorted by step. A step
+    range that two pieces both ran (a continuation from an older restart file) keeps
+    the later piece's interval."""
+    rows = {}
+    logs = sorted(Path(outdir).glob("log.track*"),
+                  key=lambda p: (p.name == "log.track", int(p.suffix[1:]) if p.suffix[1:].isdigit() else 0))
+    for p in logs:
+        for r in log_runs(p.read_text(errors="replace")):
+            if not r["header"] or "CPU" not in r["header"] or "Step" not in r["header"]:
+                continue
+            k, c = r["header"].index("Step"), r["header"].index("CPU")
+            for a, b in zip(r["rows"], r["rows"][1:]):
+                if b[k] > a[k]:
+                    rows[int(a[k])] = (int(b[k] - a[k]), float(b[c] - a[c]))
+    return [(s, n, w) for s, (n, w) in sorted(rows.items())]
+
+
+def undisturbed_wall_time(costs, window=10, factor=1.5):
+    """The loop's wall time of a run in pieces without the time other jobs took from
+    it: each interval's seconds per step against the median of the 2 window
+    neighbouring intervals (by step); an interval slower than factor times that median
+    (the run paused or starved by another job) counts at the median. Returns the sum,
+    the number of intervals replaced and the time they stood for (setup, the snapshots'
+    writes and each piece's partial last interval are not in the intervals)."""
+    if not costs:
+        return None, 0, 0.0
+    per = np.array([w / n for _, n, w in costs])
+    steps = np.array([n for _, n, _ in costs])
+    total, replaced, extra = 0.0, 0, 0.0
+    for i in range(len(per)):
+        lo, hi = max(0, i - window), min(len(per), i + window + 1)
+        ref = float(np.median(np.r_[per[lo:i], per[i + 1:hi]])) if hi - lo > 1 else per[i]
+        if per[i] > factor * ref:
+            total += ref * steps[i]
+            replaced += 1
+            extra += (per[i] - ref) * steps[i]
+        else:
+            total += per[i] * steps[i]
+    return float(total), replaced, float(extra)
+
+
 def measure_files(outdir, resolution="ci", np_ranks=None, plot=True, **deck_vars):
     """measure() of a run already in outdir (slm verify --measure), finished or the
     pieces of a long one so far. Everything it needs is in the folder (dx and the powder
@@ -483,12 +526,15 @@ def measure(outdir, resolution=None, np_ranks=None, wall=None, plot=True):
     t_end = float(end["time"])    # the end state's time (the history has every 10th step)
     yc = 0.5 * (rep["box"]["y"][1] - rep["box"]["y"][0])
     tm, _ = track_metrics(end, ids, peak, dx, x_beam, yc)
+    undisturbed = undisturbed_wall_time(pieces_step_costs(outdir))
     m = {"np": np_ranks, "dx": dx, "powder": kind, "seed": seed,
          "particles": int(rep["n_particles"]), "grains": int(rep["n_grains"]),
          "layer_solid_fraction": float(rep["layer_fraction"]),
          "bed_packing_fraction": (None if rep["bed_packing_fraction"] is None
                                   else float(rep["bed_packing_fraction"])),
          "wall_time_s": wall, "wall_time_pieces_s": pieces_wall_time(outdir),
+         "wall_time_undisturbed_s": undisturbed[0], "intervals_disturbed": undisturbed[1],
+         "wall_time_disturbed_extra_s": undisturbed[2],
          "steps": last_step(log, th), "t_end_s": t_end,
          "Tmax_peak_K": float(hist["Tmax"].max()), "max_speed_m_s": float(hist["vmax"].max()),
          "max_melt_speed_m_s": float(hist["vmax_bulk"].max()),
