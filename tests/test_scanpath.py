@@ -6,11 +6,13 @@ import re
 import shlex
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import lammps_slm
 from conftest import REPO, deck_commands
 from lammps_slm import cli, scanpath
+from lammps_slm.run import read_dump
 
 REGION = (0.1e-3, 0.5e-3, 0.2e-3, 0.45e-3)
 
@@ -299,3 +301,43 @@ def test_info_summarises_a_file(tmp_path, capsys):
     assert f"{len(path.vectors)} vectors in {len(path.segments)} segments" in out
     assert json.loads((tmp_path / "a.json").read_text()) == path.summary()
     assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_path_beam_continues_across_a_restart(tmp_path, monkeypatch):
+    """A generated path (with jumps and delays) restarted in the middle of a vector:
+    run 100 = run 50, write_restart, read_restart, run 50, with the same beam and laser
+    energy bit for bit (the beam is a function of time; the energy total is in the
+    restart file) and the same temperatures to round-off."""
+    monkeypatch.chdir(tmp_path)
+    path = scanpath.hatch((0.15e-3, 0.45e-3, 0.15e-3, 0.45e-3), spacing=60e-6, speed=8.0,
+                          power=120.0, angle=15, jump_speed=20.0, delay=4e-6)
+    path.write("hatch.path")
+    cmds = deck_commands(DECK.format(path="hatch.path", start=0.0, dt=1.5e-6))
+    out = ["write_dump all custom final.dump id x y z f_hub[2] modify sort id format float %.17g"]
+
+    def finish(lmp):
+        vals = [lmp.extract_fix("laser", 0, 1, k) for k in (1, 2, 3, 4)]
+        for c in out:
+            lmp.command(c)
+        return vals, read_dump(Path("final.dump"))[-1][1]
+
+    lmp = lammps_slm.lammps()
+    try:
+        for c in cmds + ["run 100"]:
+            lmp.command(c)
+        va, fa = finish(lmp)
+        for c in ["clear"] + cmds + ["run 50", "write_restart half.rst", "clear",
+                                     "read_restart half.rst", "neighbor 2e-6 bin"]:
+            lmp.command(c)
+        hub = next(i for i, c in enumerate(cmds) if c.split()[:2] == ["fix", "hub"])
+        for c in cmds[hub:]:     # the styles and fixes again, with the same IDs
+            lmp.command(c)
+        lmp.command("run 50")
+        vb, fb = finish(lmp)
+    finally:
+        lmp.close()
+    assert path.at(50 * 1.5e-6)[2] > 0, "the restart falls inside a vector"
+    assert path.at(100 * 1.5e-6)[:2] == (va[1], va[2])
+    assert va == vb
+    scale = np.max(np.abs(fa["f_hub[2]"]))
+    assert np.max(np.abs(fa["f_hub[2]"] - fb["f_hub[2]"])) <= 1e-12 * scale
