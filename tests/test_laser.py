@@ -62,13 +62,14 @@ def test_gaussian_conduction(tmp_path):
 
 @pytest.mark.mpi
 def test_gaussian_conduction_narrow_kernel(tmp_path):
-    """The same case with h = 1.1 dx (--var hfac=1.1), whose layer sums have nearly the
-    three-point stencil's dispersion and the exact second moment (to 0.3 %): the top
-    layer on the axis is within 2 % of the analytic rise at every time from 0.1 ms
-    (measured 1.1 %), the layers below within 1 % at 3 ms (0.3 %). So the deposit, the
-    surface images and the sums are right, and the deck's +4.6 % with h = 1.5 dx is the
-    wider kernel's dispersion (doc/verification.md)."""
-    m = verify("gaussian_conduction", tmp_path, np_=1, variables=["hfac=1.1"])["metrics"]
+    """The same case with the exchange on a kernel of h = 1.1 dx (pair slm/conduction
+    keyword h, --var hcond=1.1; fix slm's h, the colour and the images' geometry stay at
+    1.5 dx), whose layer sums have nearly the three-point stencil's dispersion and the
+    exact second moment (to 0.3 %): the top layer on the axis is within 2 % of the
+    analytic rise at every time from 0.1 ms (measured 1.1 %), the layers below within
+    1 % at 3 ms (0.3 %). So the deposit, the images and the sums are right, and the
+    deck's +4.6 % with the paper's kernel is its dispersion (doc/verification.md)."""
+    m = verify("gaussian_conduction", tmp_path, np_=1, variables=["hcond=1.1"])["metrics"]
     assert m["max_rel_error_top_layer"] <= 0.02
     assert m["max_rel_error_layers_2_to_8_end"] <= 0.01
     assert m["energy_balance_rel"] <= 1e-9
@@ -137,6 +138,24 @@ def test_laser_ranks_and_newton(tmp_path):
     for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
         got = run_case(tmp_path, f"np{np_}_{newton}", geometry(newton) + STYLES + ["run 200"], np_)
         assert_same(ref, got, 1e-10)
+
+
+@pytest.mark.mpi
+def test_narrow_conduction_kernel_ranks_and_newton(tmp_path):
+    """pair slm/conduction h (a kernel of its own for the exchange, narrower than fix
+    slm's) in the laser-melting deck: 1 and 2 ranks, newton on/off agree to 1e-10 after
+    200 steps; the result differs from the default kernel's (the option acts)."""
+    narrow = [s.replace("slm/conduction slm/surface", "slm/conduction h 2.2e-5 slm/surface")
+              for s in STYLES]
+    assert narrow != STYLES
+    ref = run_case(tmp_path, "n_np1_on", geometry("on") + narrow + ["run 200"], 1)
+    assert ref["f_hub[2]"].max() > 1727
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = run_case(tmp_path, f"n_np{np_}_{newton}", geometry(newton) + narrow + ["run 200"],
+                       np_)
+        assert_same(ref, got, 1e-10)
+    wide = run_case(tmp_path, "w_np1", geometry("on") + STYLES + ["run 200"], 1)
+    assert np.max(np.abs(wide["f_hub[2]"] - ref["f_hub[2]"])) > 1.0
 
 
 @pytest.mark.mpi

@@ -14,6 +14,7 @@
 #include "modify.h"
 #include "output.h"
 #include "pair.h"
+#include "pair_slm_conduction.h"
 #include "update.h"
 #include "utils.h"
 
@@ -104,6 +105,11 @@ void FixSLMDt::reset()
 {
   const double BIG = std::numeric_limits<double>::max();
   const double h = hub->h;
+  // the thermal limit scales with the exchange's kernel: pair slm/conduction's own
+  // h when it has a narrower one
+  double hth = h;
+  if (auto *pc = dynamic_cast<PairSLMConduction *>(force->pair_match("slm/conduction", 1, 0)))
+    if (pc->exchange_h() > 0.0) hth = std::min(h, pc->exchange_h());
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   const int *type = atom->type;
@@ -124,7 +130,7 @@ void FixSLMDt::reset()
     const double T = state[i][FixSLM::COL_T];
     const double cond = m.conductivity(T);
     if (cond > 0.0)
-      lmin[THERMAL] = std::min(lmin[THERMAL], rho[i] * m.heat_capacity(T) * h * h / cond);
+      lmin[THERMAL] = std::min(lmin[THERMAL], rho[i] * m.heat_capacity(T) * hth * hth / cond);
     if (state[i][FixSLM::COL_PHASE] < 0.5 || !m.flow) continue;
     lmin[ACOUSTIC] = std::min(lmin[ACOUSTIC], h / m.sound);
     lmin[VISCOUS] = std::min(lmin[VISCOUS], h * h * rho[i] / m.mu);

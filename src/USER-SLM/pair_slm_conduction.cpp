@@ -23,10 +23,12 @@
 using namespace LAMMPS_NS;
 
 PairSLMConduction::PairSLMConduction(LAMMPS *lmp) :
-    PairSLM(lmp, "slm/conduction"), image(1), rowmem(nullptr), row(nullptr), sg(nullptr), ncs(0), nmax(0)
+    PairSLM(lmp, "slm/conduction"), image(1), hcond(0.0), narrow(0), rowmem(nullptr), row(nullptr),
+    sg(nullptr), ncs(0), nmax(0)
 {
   comm_forward = NSG;
   comm_reverse = R_TZ - R_C + 1;
+  kcond.h = 0.0;    // set by init_style
 }
 
 PairSLMConduction::~PairSLMConduction()
@@ -36,19 +38,24 @@ PairSLMConduction::~PairSLMConduction()
 }
 
 /* ----------------------------------------------------------------------
-   pair_style slm/conduction [surface image|none]
+   pair_style slm/conduction [surface image|none] [h H]
 ------------------------------------------------------------------------- */
 
 void PairSLMConduction::settings(int narg, char **arg)
 {
   const std::string ctx = "Pair style slm/conduction";
   image = 1;
+  hcond = 0.0;
   int iarg = 0;
   while (iarg < narg) {
     const std::string kw = arg[iarg];
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : nullptr;
     if (kw == "surface") {
       image = SLM::choice(lmp, ctx, kw, v, {"none", "image"});
+    } else if (kw == "h") {
+      if (!v) error->all(FLERR, "{}: keyword h needs a value", ctx);
+      hcond = SLM::number(lmp, ctx, kw, v);
+      if (!(hcond > 0.0)) error->all(FLERR, "{}: keyword h {} must be > 0", ctx, v);
     } else {
       error->all(FLERR, "{}: unknown keyword '{}'", ctx, kw);
     }
@@ -60,6 +67,16 @@ void PairSLMConduction::init_style()
 {
   PairSLM::init_style();
   flat_surface_tables();
+  // a narrower kernel for the exchange only: the colour, the surface geometry and
+  // the neighbour list stay those of fix slm's h (so the colour sums are still
+  // shared with pair slm/surface and fix slm/shift)
+  const double h = hub->kernel.h;
+  if (hcond > h * (1.0 + 1e-12))
+    error->all(FLERR, "Pair style slm/conduction: keyword h {} must not exceed the smoothing "
+               "length h = {} of fix slm (the neighbour list's support)", hcond, h);
+  narrow = hcond > 0.0 && hcond < h * (1.0 - 1e-12);
+  kcond = hub->kernel;
+  if (narrow) kcond.set(hcond, domain->dimension);
 }
 
 /* ----------------------------------------------------------------------
@@ -155,21 +172,32 @@ void PairSLMConduction::compute(int eflag, int vflag)
 
 SLM_HOT void PairSLMConduction::loop(int tens)
 {
-  if (!image)
-    eval<0, 0>();
+  if (narrow) {
+    if (!image)
+      eval<0, 0, 1>();
+    else if (tens)
+      eval<1, 1, 1>();
+    else
+      eval<1, 0, 1>();
+  } else if (!image)
+    eval<0, 0, 0>();
   else if (tens)
-    eval<1, 1>();
+    eval<1, 1, 0>();
   else
-    eval<1, 0>();
+    eval<1, 0, 0>();
 }
 
-template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
+template <int IMAGE, int TENSILE, int NARROW> void PairSLMConduction::eval()
 {
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const SLM::CubicSpline kern = hub->kernel;    // a local copy: no aliasing with the rows
-  const double eta2 = 0.01 * kern.h * kern.h;
-  const double cut2 = kern.support() * kern.support();
+  // NARROW: the exchange on kernel kc (support inside kern's); the colour on kern
+  const SLM::CubicSpline kc = kcond;
+  const double eta2 = 0.01 * kc.h * kc.h;
+  const double cutc2 = kc.support() * kc.support();
+  // without images nothing beyond the exchange's support is summed
+  const double cut2 = IMAGE ? kern.support() * kern.support() : cutc2;
   const double w0 = kern.w(0.0);
   double *const rw = row;    // a local: the compiler need not reload it after stores
   const int inum = list->inum;
@@ -222,17 +250,26 @@ template <int IMAGE, int TENSILE> void PairSLMConduction::eval()
       const double dw = kern.dwdr_inside(r);
       const double kj = sk[k];
       if (!IMAGE) {
-        sgk[k] = 4.0 * ki * kj * r * dw / ((ki + kj) * (rsq + eta2));
+        const double dwc = NARROW ? kc.dwdr_inside(r) : dw;
+        sgk[k] = 4.0 * ki * kj * r * dwc / ((ki + kj) * (rsq + eta2));
         continue;
       }
       // coincident particles have no direction, and two without conductivity
       // exchange nothing: safe factors keep the one division finite
       const double rs = r > 0.0 ? r : 1.0;
       const double ks = ki + kj > 0.0 ? ki + kj : 1.0;
-      const double kr = ks * (rsq + eta2);
-      const double inv = 1.0 / (rs * kr);
-      swr[k] = dw * kr * inv;
-      sgk[k] = 4.0 * ki * kj * r * dw * rs * inv;
+      if (NARROW) {
+        // two divisions: W'/r of kern for the colour, the exchange on kc (zero
+        // outside its support)
+        const double dwc = rsq < cutc2 ? kc.dwdr_inside(r) : 0.0;
+        swr[k] = dw / rs;
+        sgk[k] = 4.0 * ki * kj * r * dwc / (ks * (rsq + eta2));
+      } else {
+        const double kr = ks * (rsq + eta2);
+        const double inv = 1.0 / (rs * kr);
+        swr[k] = dw * kr * inv;
+        sgk[k] = 4.0 * ki * kj * r * dw * rs * inv;
+      }
       sw[k] = kern.w_inside(r);
     }
     double acc = 0.0, Ci = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
@@ -304,7 +341,7 @@ SLM_HOT void PairSLMConduction::images()
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
-  const SLM::CubicSpline kern = hub->kernel;
+  const SLM::CubicSpline kern = kcond;    // the exchange's kernel
   const double eta2 = 0.01 * kern.h * kern.h;
   const double cut2 = kern.support() * kern.support();
   const int inum = list->inum;

@@ -11,6 +11,7 @@
 #define LMP_PAIR_SLM_CONDUCTION_H
 
 #include "pair_slm.h"
+#include "slm_kernel.h"
 #include "slm_rows.h"
 
 #include <vector>
@@ -29,6 +30,9 @@ class PairSLMConduction : public PairSLM {
   void unpack_forward_comm(int, int, double *) override;
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
+  // the smoothing length of the exchange (keyword h, else fix slm's): the stiffness
+  // that fix slm/dt's thermal limit follows
+  double exchange_h() const { return kcond.h; }
 
   // per-atom rows, owned + ghost, 64-byte aligned: the first cache line holds
   // all a pair reads of j, the second the sums it adds to j (colour C, grad C,
@@ -42,6 +46,9 @@ class PairSLMConduction : public PairSLM {
 
  protected:
   int image;                                  // mirror images at free surfaces
+  double hcond;             // keyword h: the conduction kernel's smoothing length (0: fix slm's)
+  int narrow;               // hcond < h of fix slm: conduction on a kernel of its own
+  SLM::CubicSpline kcond;   // the kernel of the exchange (fix slm's unless narrow)
   double *rowmem, *row;    // row: NROW per owned + ghost atom, aligned in rowmem
   double *sg;              // NSG per owned + ghost atom
   std::vector<unsigned char> near;    // per owned + ghost atom: sg depth >= 0
@@ -51,7 +58,7 @@ class PairSLMConduction : public PairSLM {
   SLM::RowScratch scratch;    // NSCR columns of a neighbour row (eval), NIMG (images)
   void images();
   void loop(int tens);    // the eval variant for the step
-  template <int IMAGE, int TENSILE> SLM_INLINE void eval();
+  template <int IMAGE, int TENSILE, int NARROW> SLM_INLINE void eval();
 };
 
 }    // namespace LAMMPS_NS
