@@ -5,6 +5,8 @@ which loads and checks the plugin) or as 'mpirun -np N lmp' subprocesses
 (never pytest under mpirun; never two MPI jobs at once: MPICH busy-waits).
 """
 
+import re
+import shlex
 import subprocess
 from pathlib import Path
 
@@ -89,3 +91,16 @@ def dump_by_id(path, column):
     """Last frame of a dump: {id: value of column}."""
     step, fr = read_dump(path)[-1]
     return dict(zip(fr["id"].astype(int), fr[column]))
+
+
+def doc_command_blocks(page, command, deck_tag):
+    """The examples of a doc page for a `slm COMMAND` tool (doc/powder.md, doc/scanpath.md):
+    the ```sh command's argv, the ```lammps DECK_TAG deck, the ```python block, and the
+    bad-input example's argv and the message it prints."""
+    text = (REPO / "doc" / page).read_text()
+    sh = re.search(rf"^```sh\n(slm {command} .*?)^```", text, re.S | re.M).group(1)
+    deck = re.search(rf"^```lammps {deck_tag}\n(.*?)^```", text, re.S | re.M).group(1)
+    py = re.search(r"^```python\n(.*?)^```", text, re.S | re.M).group(1)
+    bad = re.search(rf"^```text\n\$ (slm {command} .*?)\n(.*?)^```", text, re.S | re.M)
+    return (shlex.split(sh.replace("\\\n", " "))[1:], deck, py,
+            shlex.split(bad.group(1))[1:], bad.group(2))

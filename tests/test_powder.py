@@ -9,8 +9,6 @@ into LAMMPS need no DEM and run in both lanes.
 import hashlib
 import json
 import math
-import re
-import shlex
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +16,7 @@ import pytest
 from scipy import stats
 from scipy.spatial import cKDTree
 
-from conftest import deck_commands
+from conftest import deck_commands, doc_command_blocks
 
 import lammps_slm
 from lammps_slm import cli, powder
@@ -350,13 +348,7 @@ def test_same_seed_same_bytes(tmp_path):
 
 
 def doc_blocks():
-    text = (REPO / "doc" / "powder.md").read_text()
-    sh = re.search(r"^```sh\n(slm powder .*?)^```", text, re.S | re.M).group(1)
-    deck = re.search(r"^```lammps powder\n(.*?)^```", text, re.S | re.M).group(1)
-    py = re.search(r"^```python\n(.*?)^```", text, re.S | re.M).group(1)
-    bad = re.search(r"^```text\n\$ (slm powder .*?)\n(.*?)^```", text, re.S | re.M)
-    return (shlex.split(sh.replace("\\\n", " "))[1:], deck, py,
-            shlex.split(bad.group(1))[1:], bad.group(2))
+    return doc_command_blocks("powder.md", "powder", "powder")
 
 
 def test_doc_bad_input_example(tmp_path, monkeypatch, capsys):

@@ -2,15 +2,13 @@
 files that read back exactly, and fix slm/laser following a generated path bit for bit."""
 
 import math
-import re
-import shlex
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import lammps_slm
-from conftest import REPO, deck_commands
+from conftest import deck_commands, doc_command_blocks
 from lammps_slm import cli, scanpath
 from lammps_slm.run import read_dump
 
@@ -242,13 +240,7 @@ def test_fix_follows_the_generated_path(tmp_path, monkeypatch, jump_speed):
 # --- doc/scanpath.md ------------------------------------------------------------------
 
 def doc_blocks():
-    text = (REPO / "doc" / "scanpath.md").read_text()
-    sh = re.search(r"^```sh\n(slm scanpath .*?)^```", text, re.S | re.M).group(1)
-    deck = re.search(r"^```lammps scanpath\n(.*?)^```", text, re.S | re.M).group(1)
-    py = re.search(r"^```python\n(.*?)^```", text, re.S | re.M).group(1)
-    bad = re.search(r"^```text\n\$ (slm scanpath .*?)\n(.*?)^```", text, re.S | re.M)
-    return (shlex.split(sh.replace("\\\n", " "))[1:], deck, py,
-            shlex.split(bad.group(1))[1:], bad.group(2))
+    return doc_command_blocks("scanpath.md", "scanpath", "scanpath")
 
 
 def test_doc_bad_input_example(tmp_path, monkeypatch, capsys):
