@@ -33,6 +33,14 @@ target_link_libraries(slmplugin PRIVATE slm_lammps)
 target_compile_definitions(slmplugin PRIVATE SLM_VERSION="${PROJECT_VERSION}")
 target_include_directories(slmplugin PRIVATE src/USER-SLM)
 set_target_properties(slmplugin PROPERTIES PREFIX "" SUFFIX ".so")
+# linked in link/, then renamed into place: a process that has slmplugin.so loaded
+# (a long run) keeps its own file, where a linker rewriting it in place would
+# change the pages it has mapped
+set_target_properties(slmplugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/link)
+add_custom_command(TARGET slmplugin POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:slmplugin> ${CMAKE_BINARY_DIR}/slmplugin.so.new
+  COMMAND ${CMAKE_COMMAND} -E rename ${CMAKE_BINARY_DIR}/slmplugin.so.new ${CMAKE_BINARY_DIR}/slmplugin.so
+  VERBATIM)
 # -fno-math-errno: std::sqrt in the pair loops becomes one instruction (no
 # errno branch); no style reads errno
 target_compile_options(slmplugin PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
