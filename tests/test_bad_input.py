@@ -305,6 +305,15 @@ CASES.update({
     "dt_min_above_max": ([FLOWHUB], ["fix dt all slm/dt 1 min 1e-5 max 1e-6"],
                          ["slm/dt", "min 1e-05", "max 1e-06"]),
     "dt_no_hub": ([], ["fix dt all slm/dt 1", "run 0"], ["slm/dt", "requires fix slm"]),
+    "dt_heating_negative": ([FLOWHUB], ["fix dt all slm/dt 1 heating -20"],
+                            ["slm/dt", "heating", "-20", "> 0"]),
+    "dt_heating_not_number": ([FLOWHUB], ["fix dt all slm/dt 1 heating hot"],
+                              ["slm/dt", "heating", "'hot'"]),
+    "dt_heating_before_source": ([HUB, "pair_style slm/conduction", "pair_coeff * *"],
+                                 ["fix dt all slm/dt 1 heating 20",
+                                  "fix laser all slm/laser power 100 radius 1e-4 reflectance 0.7 "
+                                  "absorption 1e5", "run 0"],
+                                 ["slm/dt", "heating", "laser", "slm/laser", "before"]),
 })
 
 LASER = "fix laser all slm/laser power 100 radius 1e-4 reflectance 0.7 absorption 1e5"

@@ -351,6 +351,66 @@ def test_dt_adapts_and_time_accumulates(lmp):
     assert abs(lmp.extract_variable("t") - total) <= 1e-12 * total
 
 
+def _heated_block(lmp, T0, law, dtkw):
+    """A steel block under a laser (conduction, no flow): the fix slm/dt deck of the
+    heating-limit tests."""
+    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+    dx = 2e-5
+    run_lines(lmp, block(8, dx=dx, boundary="p p f"))
+    run_lines(lmp, [f"fix hub all slm h {1.5 * dx} temperature {T0} material 1 {law}",
+                    "pair_style slm/conduction", "pair_coeff * *",
+                    "fix laser all slm/laser power 50 radius 4e-5 reflectance 0.7 "
+                    f"absorption 1e5 position {4 * dx} {4 * dx}",
+                    f"fix dt all slm/dt 1 {dtkw}", "run 0"])
+
+    def temperatures():
+        n = lmp.extract_global("nlocal")
+        arr = lmp.numpy.extract_fix("hub", LMP_STYLE_ATOM, LMP_TYPE_ARRAY, nrow=n, ncol=13)
+        ids = lmp.numpy.extract_atom("id")[:n]
+        return arr[np.argsort(ids), 1].copy()
+    return temperatures
+
+
+@pytest.mark.parametrize("law", ["constant", "mushy"])
+def test_dt_heating_limit_bounds_the_temperature_change(lmp, law):
+    """fix slm/dt heating dT: the step is the one in which the fastest-changing
+    particle changes its temperature by exactly dT (to round-off), and no particle
+    changes by more, also across the solidus and the liquidus (the limit takes the
+    enthalpy at T + dT, latent heat included); f_dt[2] = 7 and f_dt[11] = dt."""
+    dT = 20.0
+    mats = {"constant": ("density 7200 law constant cp 700 k 20 state solid", 300.0),
+            "mushy": ("density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 "
+                      "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1", 1650.0)}
+    mat, T0 = mats[law]
+    temperatures = _heated_block(lmp, T0, mat, f"heating {dT}")
+    crossed = 0
+    for _ in range(30):
+        assert int(lmp.extract_fix("dt", 0, 1, 1)) == 7
+        assert lmp.extract_fix("dt", 0, 1, 10) == lmp.extract_global("dt")
+        t0 = temperatures()
+        lmp.command("run 1")
+        t1 = temperatures()
+        change = np.abs(t1 - t0)
+        assert abs(change.max() - dT) <= 1e-9 * dT
+        if law == "mushy":
+            crossed += np.count_nonzero((t0 < 1679) & (t1 > 1679)) + \
+                np.count_nonzero((t0 < 1727) & (t1 > 1727))
+    assert law == "constant" or crossed > 0
+    assert t1.max() > T0 + 10 * dT
+
+
+def test_dt_heating_limit_is_off_by_default(lmp):
+    """Without the keyword the heating limit is inactive (f_dt[11] = 0) and the thermal
+    limit sets the step, under which the beam heats by far more than dT per step."""
+    temperatures = _heated_block(lmp, 300.0, "density 7200 law constant cp 700 k 20 "
+                                 "state solid", "")
+    assert int(lmp.extract_fix("dt", 0, 1, 1)) == 4
+    assert lmp.extract_fix("dt", 0, 1, 10) == 0.0
+    t0 = temperatures()
+    lmp.command("run 1")
+    assert np.abs(temperatures() - t0).max() > 100.0
+
+
 @pytest.mark.mpi
 def test_density_diffusion_keeps_hydrostatics(tmp_path):
     """pair slm/flow delta 0.1 diffuses only the non-hydrostatic density excess:

@@ -13,14 +13,18 @@ DECK = re.search(r"^```lammps\n(.*?)^```", GUIDE, re.S | re.M).group(1)
 PY = re.search(r"^```python\n(.*?)^```", GUIDE, re.S | re.M).group(1)
 
 
-def test_guide_deck_melts_a_track(tmp_path, monkeypatch):
+@pytest.mark.parametrize("cap", ["max 1e-6", "heating 50"])
+def test_guide_deck_melts_a_track(tmp_path, monkeypatch, cap):
     """The printed pool is connected liquid at least dx deep under the moving beam;
     the laser deposited (1 - K) P t (the beam 3 r_L inside the plate) and the energy
-    residual is below 1e-6 of it; no particle lost."""
+    residual is below 1e-6 of it; no particle lost. With the deck's cap of the step
+    and with the heating limit the guide offers instead."""
     monkeypatch.chdir(tmp_path)
+    deck = DECK.replace("slm/dt 1 max 1e-6", f"slm/dt 1 {cap}")
+    assert "slm/dt 1 max 1e-6" in DECK and (cap in deck)
     lmp = lammps_slm.lammps()
     try:
-        for cmd in deck_commands(DECK):
+        for cmd in deck_commands(deck):
             lmp.command(cmd)
         pool = [lmp.extract_compute("pool", 0, 1)[k] for k in range(16)]
         energy = [lmp.extract_compute("energy", 0, 1)[k] for k in range(7)]

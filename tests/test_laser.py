@@ -159,6 +159,45 @@ def test_narrow_conduction_kernel_ranks_and_newton(tmp_path):
 
 
 @pytest.mark.mpi
+def test_heating_limit_ranks_newton_and_restart(tmp_path):
+    """fix slm/dt heating in the laser-melting deck, where it sets most steps (f_dt[2] =
+    7): 1 and 2 ranks, newton on/off agree to 1e-10 after 200 steps, and on 2
+    ranks run 200 = run 100 + write_restart/read_restart + run 100 (1e-12; the step is
+    recomputed from the restart state at the second run's setup)."""
+    heat = [s.replace("fix dt all slm/dt 1", "fix dt all slm/dt 1 heating 2") for s in STYLES]
+    assert heat != STYLES
+    # the share of the last 100 steps whose step the heating limit set
+    heat += ["variable bind equal f_dt[2]==7", "fix bind all ave/time 1 100 100 v_bind"]
+    ref = run_case(tmp_path, "h_np1_on", geometry("on") + heat + ["run 200"], 1)
+    assert ref["f_hub[2]"].max() > 1727
+    for np_, newton in ((2, "on"), (2, "off")):
+        got = run_case(tmp_path, f"h_np{np_}_{newton}", geometry(newton) + heat + ["run 200"],
+                       np_)
+        assert_same(ref, got, 1e-10)
+    out = ["write_dump all custom final.dump id x y z vx vy vz f_hub[2] "
+           "modify sort id format float %.17g", 'print "ACTIVE $(f_bind) $(time:%.17g)"']
+    logs = {}
+    for name, decks in (("straight", [geometry() + heat + ["run 200"] + out]),
+                        ("two", [geometry() + heat + ["run 100", "write_restart half.rst"],
+                                 ["read_restart half.rst", "neighbor 2e-6 bin"] + heat +
+                                 ["run 100"] + out])):
+        d = tmp_path / name
+        d.mkdir()
+        for k, lines in enumerate(decks):
+            write_deck(d / f"in.{k}", lines)
+            run_deck(d / f"in.{k}", np=2, cwd=d, log=f"log.{k}")
+        line = [ln for ln in (d / f"log.{len(decks) - 1}").read_text().splitlines()
+                if ln.startswith("ACTIVE")][-1]
+        logs[name] = (read_dump(d / "final.dump")[-1][1], [float(v) for v in line.split()[1:]])
+    (a, (act_a, t_a)), (b, (act_b, t_b)) = logs["straight"], logs["two"]
+    assert act_a == act_b > 0.5
+    assert abs(t_a - t_b) <= 1e-12 * t_a
+    for k in ("x", "y", "z", "vx", "vy", "vz", "f_hub[2]"):
+        scale = np.max(np.abs(a[k])) or 1.0
+        assert np.max(np.abs(a[k] - b[k])) <= 1e-12 * scale, k
+
+
+@pytest.mark.mpi
 def test_shared_colour_sums(tmp_path):
     """pair slm/surface takes the colour sums of pair slm/conduction when that runs
     first on the same neighbour list, and sums them itself when it runs first: the

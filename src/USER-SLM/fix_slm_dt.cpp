@@ -9,6 +9,7 @@
 #include "atom.h"
 #include "error.h"
 #include "fix_slm.h"
+#include "fix_slm_source.h"
 #include "group.h"
 #include "force.h"
 #include "modify.h"
@@ -25,8 +26,9 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
-static const char *limit_names[FixSLMDt::NLIMIT] = {"acoustic", "viscous",  "capillary",
-                                                    "thermal",  "velocity", "acceleration"};
+static const char *limit_names[FixSLMDt::NLIMIT] = {"acoustic", "viscous",      "capillary",
+                                                    "thermal",  "velocity",     "acceleration",
+                                                    "heating"};
 
 FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), hub(nullptr), active(-1), dtmin(0.0), dtmax(0.0)
@@ -39,7 +41,8 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
   // coefficients of SPEC 2.7, except acoustic: 0.25 instead of 0.4, because
   // with 0.4 and 0.3 a steel melt (mu = 6 mPa s) at rest in its container blows
   // up (see doc/fix_slm_dt.md); 0.25 is Morris et al.'s value
-  const double def[NLIMIT] = {0.25, 0.125, 0.25, 0.125, 0.25, 0.25};
+  // (the heating limit is off by default: it is not in SPEC 2.7)
+  const double def[NLIMIT] = {0.25, 0.125, 0.25, 0.125, 0.25, 0.25, 0.0};
   for (int k = 0; k < NLIMIT; k++) coef[k] = def[k], limit[k] = 0.0;
   for (int k = 0; k < NCHECK; k++) check[k] = 0.0;
 
@@ -69,7 +72,7 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
 
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 2 + NLIMIT + NCHECK;
+  size_vector = 2 + NLIMIT + NCHECK;    // the heating limit last (after the checks)
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -83,6 +86,17 @@ int FixSLMDt::setmask()
 void FixSLMDt::init()
 {
   hub = FixSLM::find(lmp, "Fix slm/dt");
+  // at a run's setup the heat sources add their rates in their own setup, in the
+  // order of definition: the heating limit sees them only if they come first
+  if (coef[HEATING] > 0.0) {
+    bool after = false;
+    for (auto &ifix : modify->get_fix_list()) {
+      if (ifix == this) after = true;
+      else if (after && dynamic_cast<FixSLMSource *>(ifix))
+        error->all(FLERR, "Fix slm/dt {}: keyword heating needs heat source fix {} ({}) "
+                   "defined before it", id, ifix->id, ifix->style);
+    }
+  }
 }
 
 void FixSLMDt::setup(int)
@@ -98,7 +112,9 @@ void FixSLMDt::end_of_step()
 /* ----------------------------------------------------------------------
    acoustic, viscous, capillary, velocity, acceleration: over liquid
    particles of the group (they are the only ones that move); thermal: over
-   all of them, with c_p(T) and chi(T) at the particle's temperature
+   all of them, with c_p(T) and chi(T) at the particle's temperature;
+   heating (if on): over all of them, the step in which the rate of this
+   step's evaluation (which the next step applies) changes T by dT_max
 ------------------------------------------------------------------------- */
 
 void FixSLMDt::reset()
@@ -118,6 +134,8 @@ void FixSLMDt::reset()
   double **v = atom->v;
   double **f = atom->f;
   double **state = hub->state;
+  const double *dHdt = hub->dHdt;
+  const bool heating = coef[HEATING] > 0.0;
 
   // local minima of each limit (BIG = not active), then a global MIN
   double lmin[NLIMIT];
@@ -131,6 +149,12 @@ void FixSLMDt::reset()
     const double cond = m.conductivity(T);
     if (cond > 0.0)
       lmin[THERMAL] = std::min(lmin[THERMAL], rho[i] * m.heat_capacity(T) * hth * hth / cond);
+    // the step that changes T by exactly dT_max at this rate: the enthalpy at T +- dT_max
+    // (through the melting range with its latent heat) less the particle's own
+    if (heating && dHdt[i] != 0.0) {
+      const double Tto = dHdt[i] > 0.0 ? T + coef[HEATING] : T - coef[HEATING];
+      lmin[HEATING] = std::min(lmin[HEATING], (m.enthalpy(Tto) - state[i][FixSLM::COL_H]) / dHdt[i]);
+    }
     if (state[i][FixSLM::COL_PHASE] < 0.5 || !m.flow) continue;
     lmin[ACOUSTIC] = std::min(lmin[ACOUSTIC], h / m.sound);
     lmin[VISCOUS] = std::min(lmin[VISCOUS], h * h * rho[i] / m.mu);
@@ -152,7 +176,8 @@ void FixSLMDt::reset()
   double dt = BIG;
   active = -1;
   for (int k = 0; k < NLIMIT; k++) {
-    limit[k] = gmin[k] < BIG ? coef[k] * gmin[k] : 0.0;
+    // (the heating limit holds its dT_max already)
+    limit[k] = gmin[k] < BIG ? (k == HEATING ? gmin[k] : coef[k] * gmin[k]) : 0.0;
     if (limit[k] > 0.0 && limit[k] < dt) {
       dt = limit[k];
       active = k;
@@ -177,12 +202,14 @@ double FixSLMDt::compute_scalar()
   return update->dt;
 }
 
-// [dt, active limit (1 acoustic .. 6 acceleration, 0 none), the six limits (0: inactive),
-//  the liquid's largest Mach number and density deviation]
+// [dt, active limit (1 acoustic .. 6 acceleration, 7 heating, 0 none), the six limits of
+//  SPEC 2.7 (0: inactive), the liquid's largest Mach number and density deviation,
+//  the heating limit] (the heating limit last, so that the older layout stands)
 double FixSLMDt::compute_vector(int n)
 {
   if (n == 0) return update->dt;
   if (n == 1) return active + 1;
-  if (n < 2 + NLIMIT) return limit[n - 2];
-  return check[n - 2 - NLIMIT];
+  if (n < 2 + HEATING) return limit[n - 2];
+  if (n < 2 + HEATING + NCHECK) return check[n - 2 - HEATING];
+  return limit[HEATING];
 }
