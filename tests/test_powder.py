@@ -21,7 +21,6 @@ from conftest import deck_commands, doc_command_blocks
 import lammps_slm
 from lammps_slm import cli, powder
 
-REPO = Path(__file__).resolve().parents[1]
 D = 25e-6                       # the paper's uniform grains (SPEC 3.4)
 RANGE = (17e-6, 25e-6)          # the paper's size range
 SIZES = [(17e-6, 1.0), (21e-6, 2.0), (25e-6, 1.0)]
