@@ -399,6 +399,29 @@ def test_dt_heating_limit_bounds_the_temperature_change(lmp, law):
     assert t1.max() > T0 + 10 * dT
 
 
+def test_dt_heating_limit_skips_held_particles(lmp):
+    """Particles that fix slm/temperature holds do not set the heating limit: with the
+    beam's peak on a held column, the free particles beside it (at 0.88 of the peak
+    flux) are the ones that change by exactly dT, the held ones not at all."""
+    dT, dx = 20.0, 2e-5
+    temperatures = _heated_block(lmp, 300.0, "density 7200 law constant cp 700 k 20 "
+                                 "state solid", f"heating {dT}")
+    run_lines(lmp, [f"region col block {3.5 * dx} {4.5 * dx} {3.5 * dx} {4.5 * dx} INF INF "
+                    "units box", "group col region col", "fix hold col slm/temperature 300",
+                    "run 0"])
+    n = lmp.extract_global("nlocal")
+    x = lmp.numpy.extract_atom("x")[:n][np.argsort(lmp.numpy.extract_atom("id")[:n])]
+    mask = (np.abs(x[:, 0] - 4 * dx) < 0.5 * dx) & (np.abs(x[:, 1] - 4 * dx) < 0.5 * dx)
+    assert 0 < mask.sum() < len(mask)
+    for _ in range(5):
+        assert int(lmp.extract_fix("dt", 0, 1, 1)) == 7
+        t0 = temperatures()
+        lmp.command("run 1")
+        change = np.abs(temperatures() - t0)
+        assert np.all(change[mask] == 0.0)
+        assert abs(change[~mask].max() - dT) <= 1e-9 * dT
+
+
 def test_dt_heating_limit_is_off_by_default(lmp):
     """Without the keyword the heating limit is inactive (f_dt[11] = 0) and the thermal
     limit sets the step, under which the beam heats by far more than dT per step."""

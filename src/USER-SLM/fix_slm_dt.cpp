@@ -10,6 +10,7 @@
 #include "error.h"
 #include "fix_slm.h"
 #include "fix_slm_source.h"
+#include "fix_slm_temperature.h"
 #include "group.h"
 #include "force.h"
 #include "modify.h"
@@ -31,7 +32,7 @@ static const char *limit_names[FixSLMDt::NLIMIT] = {"acoustic", "viscous",      
                                                     "heating"};
 
 FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), hub(nullptr), active(-1), dtmin(0.0), dtmax(0.0)
+    Fix(lmp, narg, arg), hub(nullptr), active(-1), held(0), dtmin(0.0), dtmax(0.0)
 {
   if (narg < 4) error->all(FLERR, "Fix slm/dt: expected 'fix ID group slm/dt N [keyword value ...]'");
   if (!utils::is_integer(arg[3]) || std::stol(arg[3]) < 1)
@@ -88,6 +89,10 @@ void FixSLMDt::init()
   hub = FixSLM::find(lmp, "Fix slm/dt");
   // at a run's setup the heat sources add their rates in their own setup, in the
   // order of definition: the heating limit sees them only if they come first
+  // particles held by fix slm/temperature keep their temperature whatever their rate
+  held = 0;
+  for (auto &ifix : modify->get_fix_list())
+    if (dynamic_cast<FixSLMTemperature *>(ifix)) held |= ifix->groupbit;
   if (coef[HEATING] > 0.0) {
     bool after = false;
     for (auto &ifix : modify->get_fix_list()) {
@@ -113,8 +118,9 @@ void FixSLMDt::end_of_step()
    acoustic, viscous, capillary, velocity, acceleration: over liquid
    particles of the group (they are the only ones that move); thermal: over
    all of them, with c_p(T) and chi(T) at the particle's temperature;
-   heating (if on): over all of them, the step in which the rate of this
-   step's evaluation (which the next step applies) changes T by dT_max
+   heating (if on): over all of them but those fix slm/temperature holds, the
+   step in which the rate of this step's evaluation (which the next step
+   applies) changes T by dT_max
 ------------------------------------------------------------------------- */
 
 void FixSLMDt::reset()
@@ -151,7 +157,7 @@ void FixSLMDt::reset()
       lmin[THERMAL] = std::min(lmin[THERMAL], rho[i] * m.heat_capacity(T) * hth * hth / cond);
     // the step that changes T by exactly dT_max at this rate: the enthalpy at T +- dT_max
     // (through the melting range with its latent heat) less the particle's own
-    if (heating && dHdt[i] != 0.0) {
+    if (heating && dHdt[i] != 0.0 && !(mask[i] & held)) {
       const double Tto = dHdt[i] > 0.0 ? T + coef[HEATING] : T - coef[HEATING];
       lmin[HEATING] = std::min(lmin[HEATING], (m.enthalpy(Tto) - state[i][FixSLM::COL_H]) / dHdt[i]);
     }

@@ -33,6 +33,7 @@ class FixSLMDt : public Fix {
   double limit[NLIMIT];    // last computed limits (0: not active)
   double check[NCHECK];    // largest |v|/c_s and |rho/rho0(T) - 1| of the liquid
   int active;              // index of the smallest limit
+  int held;                // group bits of fix slm/temperature (no heating limit there)
   double dtmin, dtmax;
   void reset();
 };
