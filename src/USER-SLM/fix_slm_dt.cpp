@@ -87,12 +87,12 @@ int FixSLMDt::setmask()
 void FixSLMDt::init()
 {
   hub = FixSLM::find(lmp, "Fix slm/dt");
-  // at a run's setup the heat sources add their rates in their own setup, in the
-  // order of definition: the heating limit sees them only if they come first
   // particles held by fix slm/temperature keep their temperature whatever their rate
   held = 0;
   for (auto &ifix : modify->get_fix_list())
     if (dynamic_cast<FixSLMTemperature *>(ifix)) held |= ifix->groupbit;
+  // at a run's setup the heat sources add their rates in their own setup, in the
+  // order of definition: the heating limit sees them only if they come first
   if (coef[HEATING] > 0.0) {
     bool after = false;
     for (auto &ifix : modify->get_fix_list()) {
