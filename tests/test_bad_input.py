@@ -309,11 +309,19 @@ CASES.update({
                             ["slm/dt", "heating", "-20", "> 0"]),
     "dt_heating_not_number": ([FLOWHUB], ["fix dt all slm/dt 1 heating hot"],
                               ["slm/dt", "heating", "'hot'"]),
-    "dt_heating_before_source": ([HUB, "pair_style slm/conduction", "pair_coeff * *"],
-                                 ["fix dt all slm/dt 1 heating 20",
-                                  "fix laser all slm/laser power 100 radius 1e-4 reflectance 0.7 "
-                                  "absorption 1e5", "run 0"],
-                                 ["slm/dt", "heating", "laser", "slm/laser", "before"]),
+    "dt_heating_zero": ([FLOWHUB], ["fix dt all slm/dt 1 heating 0"],
+                        ["slm/dt", "heating", "0", "> 0"]),
+    "dt_heating_no_value": ([FLOWHUB], ["fix dt all slm/dt 1 heating"],
+                            ["slm/dt", "heating", "needs a value"]),
+    "dt_heating_before_laser": ([HUB, "pair_style slm/conduction", "pair_coeff * *"],
+                                ["fix dt all slm/dt 1 heating 20",
+                                 "fix beam all slm/laser power 100 radius 1e-4 reflectance 0.7 "
+                                 "absorption 1e5", "run 0"],
+                                ["slm/dt", "heating", "beam", "slm/laser", "before"]),
+    "dt_heating_before_loss": ([HUB, "pair_style slm/surface", "pair_coeff * *"],
+                               ["fix dt all slm/dt 1 heating 20",
+                                "fix cool all slm/loss ambient 300 convection 20", "run 0"],
+                               ["slm/dt", "heating", "cool", "slm/loss", "before"]),
 })
 
 LASER = "fix laser all slm/laser power 100 radius 1e-4 reflectance 0.7 absorption 1e5"

@@ -401,8 +401,10 @@ def test_dt_heating_limit_bounds_the_temperature_change(lmp, law):
 
 def test_dt_heating_limit_skips_held_particles(lmp):
     """Particles that fix slm/temperature holds do not set the heating limit: with the
-    beam's peak on a held column, the free particles beside it (at 0.88 of the peak
-    flux) are the ones that change by exactly dT, the held ones not at all."""
+    beam's peak on a held column, the free particles beside it (at exp(-1/2) = 0.61 of
+    the peak flux) are the ones that change by exactly dT (the check that fails if the
+    held column sets the limit: the free ones then change by 12.1 K of 20); the held
+    ones do not change (fix slm/temperature resets them)."""
     dT, dx = 20.0, 2e-5
     temperatures = _heated_block(lmp, 300.0, "density 7200 law constant cp 700 k 20 "
                                  "state solid", f"heating {dT}")
@@ -420,6 +422,58 @@ def test_dt_heating_limit_skips_held_particles(lmp):
         change = np.abs(temperatures() - t0)
         assert np.all(change[mask] == 0.0)
         assert abs(change[~mask].max() - dT) <= 1e-9 * dT
+
+
+def test_dt_heating_limit_bounds_cooling(lmp):
+    """The cooling side of the heating limit: 2000 K liquid steel against a wall held at
+    300 K (fix slm/temperature, which the limit skips; no source): the step is the one
+    in which the fastest-cooling particle loses exactly dT (to round-off) wherever the
+    heating limit is the smallest (while particles cross the melting range, with its
+    latent heat, the thermal limit is), no particle changes by more, and particles
+    cool through the liquidus and the solidus."""
+    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+    dT, dx = 20.0, 2e-5
+    run_lines(lmp, block(8, dx=dx, boundary="p p p"))
+    run_lines(lmp, [f"fix hub all slm h {1.5 * dx} temperature 2000 material 1 "
+                    "density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 "
+                    "cp_solid 711.6 cp_liquid 837.2 k_solid 19.3 k_liquid 135.1",
+                    "pair_style slm/conduction", "pair_coeff * *",
+                    f"region wall block INF {1.5 * dx} INF INF INF INF units box",
+                    "group wall region wall", "fix wall wall slm/temperature 300",
+                    f"fix dt all slm/dt 1 heating {dT}", "run 0"])
+
+    def temperatures():
+        n = lmp.extract_global("nlocal")
+        arr = lmp.numpy.extract_fix("hub", LMP_STYLE_ATOM, LMP_TYPE_ARRAY, nrow=n, ncol=13)
+        return arr[np.argsort(lmp.numpy.extract_atom("id")[:n]), 1].copy()
+    crossed = {1727: 0, 1679: 0}
+    bound = 0
+    for _ in range(60):
+        active = int(lmp.extract_fix("dt", 0, 1, 1))
+        assert active in (4, 7)
+        t0 = temperatures()
+        lmp.command("run 1")
+        t1 = temperatures()
+        change = t1 - t0
+        free = t0 > 300.0    # the wall stays at 300 K
+        assert np.all(change[~free] == 0.0) and np.all(change[free] <= 1e-9)
+        assert change.min() >= -dT * (1 + 1e-9)
+        if active == 7:
+            bound += 1
+            assert abs(change.min() + dT) <= 1e-9 * dT
+        for T in crossed:
+            crossed[T] += np.count_nonzero((t0 > T) & (t1 < T))
+    assert crossed[1727] > 0 and crossed[1679] > 0 and bound >= 30
+
+
+def test_dt_heating_limit_reported_when_not_active(lmp):
+    """f_dt[11] is the heating limit also when another limit is smaller: with a large
+    dT the thermal limit sets the step (f_dt[2] = 4) and f_dt[11] stays above it."""
+    _heated_block(lmp, 300.0, "density 7200 law constant cp 700 k 20 state solid",
+                  "heating 1e5")
+    assert int(lmp.extract_fix("dt", 0, 1, 1)) == 4
+    assert lmp.extract_fix("dt", 0, 1, 10) > lmp.extract_fix("dt", 0, 1, 5) > 0.0
+    assert lmp.extract_fix("dt", 0, 1, 5) == lmp.extract_global("dt")
 
 
 def test_dt_heating_limit_is_off_by_default(lmp):

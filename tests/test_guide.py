@@ -24,7 +24,15 @@ def test_guide_deck_melts_a_track(tmp_path, monkeypatch, cap):
     assert "slm/dt 1 max 1e-6" in DECK and (cap in deck)
     lmp = lammps_slm.lammps()
     try:
-        for cmd in deck_commands(deck):
+        cmds = deck_commands(deck)
+        irun = [k for k, c in enumerate(cmds) if c.split()[0] == "run"]
+        assert len(irun) == 1
+        for cmd in cmds[:irun[0]]:
+            lmp.command(cmd)
+        # the heating limit sets the first step (only the thermal limit would apply)
+        lmp.command("run 0")
+        assert int(lmp.extract_fix("dt", 0, 1, 1)) == (7 if cap.startswith("heating") else 4)
+        for cmd in cmds[irun[0]:]:
             lmp.command(cmd)
         pool = [lmp.extract_compute("pool", 0, 1)[k] for k in range(16)]
         energy = [lmp.extract_compute("energy", 0, 1)[k] for k in range(7)]

@@ -170,7 +170,7 @@ def test_heating_limit_ranks_newton_and_restart(tmp_path):
     heat += ["variable bind equal f_dt[2]==7", "fix bind all ave/time 1 100 100 v_bind"]
     ref = run_case(tmp_path, "h_np1_on", geometry("on") + heat + ["run 200"], 1)
     assert ref["f_hub[2]"].max() > 1727
-    for np_, newton in ((2, "on"), (2, "off")):
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
         got = run_case(tmp_path, f"h_np{np_}_{newton}", geometry(newton) + heat + ["run 200"],
                        np_)
         assert_same(ref, got, 1e-10)

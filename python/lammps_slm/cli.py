@@ -307,8 +307,8 @@ def main(argv=None):
                         "pieces of a long run so far; spot_melting, powder_track)")
     v.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
                    help="set a deck variable (cases with free deck variables: spot_melting, "
-                        "powder_track, static_drop, square_droplet, marangoni_layer, "
-                        "oscillating_drop), e.g. "
+                        "powder_track, hatch, gaussian_conduction, static_drop, "
+                        "square_droplet, marangoni_layer, oscillating_drop), e.g. "
                         "--var deposit=point")
     v.set_defaults(func=cmd_verify)
 
