@@ -37,10 +37,13 @@ set_target_properties(slmplugin PROPERTIES PREFIX "" SUFFIX ".so")
 # (a long run) keeps its own file, where a linker rewriting it in place would
 # change the pages it has mapped
 set_target_properties(slmplugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/link)
-add_custom_command(TARGET slmplugin POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:slmplugin> ${CMAKE_BINARY_DIR}/slmplugin.so.new
-  COMMAND ${CMAKE_COMMAND} -E rename ${CMAKE_BINARY_DIR}/slmplugin.so.new ${CMAKE_BINARY_DIR}/slmplugin.so
-  VERBATIM)
+set(SLM_PLACE ${CMAKE_COMMAND} -E copy $<TARGET_FILE:slmplugin> ${CMAKE_BINARY_DIR}/slmplugin.so.new
+  COMMAND ${CMAKE_COMMAND} -E rename ${CMAKE_BINARY_DIR}/slmplugin.so.new ${CMAKE_BINARY_DIR}/slmplugin.so)
+add_custom_command(TARGET slmplugin POST_BUILD COMMAND ${SLM_PLACE} VERBATIM)
+# and again whenever the placed file is missing (deleted or moved aside) with the
+# link up to date, for every build of all targets
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/slmplugin.so COMMAND ${SLM_PLACE} DEPENDS slmplugin VERBATIM)
+add_custom_target(slmplugin_placed ALL DEPENDS ${CMAKE_BINARY_DIR}/slmplugin.so)
 # -fno-math-errno: std::sqrt in the pair loops becomes one instruction (no
 # errno branch); no style reads errno
 target_compile_options(slmplugin PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)

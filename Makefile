@@ -29,6 +29,7 @@ venv: $(VENV)/.stamp
 
 $(BUILD)/CMakeCache.txt: $(VENV)/.stamp CMakeLists.txt cmake/SLMFindLAMMPS.cmake
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSLM_LAMMPS=wheel -DSLM_PYTHON=$(abspath $(VPY)) -DSLM_NATIVE=$(NATIVE)
+	@touch $@
 
 $(PLUGIN): $(BUILD)/CMakeCache.txt $(SOURCES)
 	cmake --build $(BUILD) -j 2

@@ -125,7 +125,9 @@ def test_avx2_clones_give_the_baseline_bits(tmp_path, monkeypatch):
     CMake SLM_CLONES, GCC target_clones) gives the same bits as the baseline code:
     walls, conduction images, surface tension, laser
     and shifting, 150 steps, against a plugin built with -DSLM_CLONES=OFF from the
-    same settings.  Fails if the clones contract into FMA or reassociate."""
+    same settings.  Fails if the clones contract into FMA or reassociate.  The extra
+    build also checks the plugin's placement: build/slmplugin.so is a copy of the link
+    in build/link/, placed again when it has gone missing."""
     so = lammps_slm.plugin_path()
     syms = subprocess.run(["nm", "-C", str(so)], capture_output=True, text=True).stdout
     if "clone .arch_x86_64_v3" not in syms:
@@ -147,6 +149,14 @@ def test_avx2_clones_give_the_baseline_bits(tmp_path, monkeypatch):
         r = subprocess.run(cmd, capture_output=True, text=True)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     base = build / "slmplugin.so"
+    # the plugin is linked in link/ and renamed into place; a placed file that is
+    # missing (deleted, moved aside) with the link up to date is placed again
+    assert base.read_bytes() == (build / "link" / "slmplugin.so").read_bytes()
+    base.unlink()
+    r = subprocess.run(["cmake", "--build", str(build), "--target", "slmplugin_placed"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert base.read_bytes() == (build / "link" / "slmplugin.so").read_bytes()
     assert "clone .arch_x86_64_v3" not in subprocess.run(
         ["nm", "-C", str(base)], capture_output=True, text=True).stdout
     dumps = {}
