@@ -351,10 +351,17 @@ def test_dt_adapts_and_time_accumulates(lmp):
     assert abs(lmp.extract_variable("t") - total) <= 1e-12 * total
 
 
+def _temperatures(lmp):
+    """The hub's temperatures of the (single-rank) particles, in id order."""
+    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+    n = lmp.extract_global("nlocal")
+    arr = lmp.numpy.extract_fix("hub", LMP_STYLE_ATOM, LMP_TYPE_ARRAY, nrow=n, ncol=13)
+    return arr[np.argsort(lmp.numpy.extract_atom("id")[:n]), 1].copy()
+
+
 def _heated_block(lmp, T0, law, dtkw):
     """A steel block under a laser (conduction, no flow): the fix slm/dt deck of the
-    heating-limit tests."""
-    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+    heating-limit tests; returns the reader of its temperatures."""
     dx = 2e-5
     run_lines(lmp, block(8, dx=dx, boundary="p p f"))
     run_lines(lmp, [f"fix hub all slm h {1.5 * dx} temperature {T0} material 1 {law}",
@@ -362,13 +369,7 @@ def _heated_block(lmp, T0, law, dtkw):
                     "fix laser all slm/laser power 50 radius 4e-5 reflectance 0.7 "
                     f"absorption 1e5 position {4 * dx} {4 * dx}",
                     f"fix dt all slm/dt 1 {dtkw}", "run 0"])
-
-    def temperatures():
-        n = lmp.extract_global("nlocal")
-        arr = lmp.numpy.extract_fix("hub", LMP_STYLE_ATOM, LMP_TYPE_ARRAY, nrow=n, ncol=13)
-        ids = lmp.numpy.extract_atom("id")[:n]
-        return arr[np.argsort(ids), 1].copy()
-    return temperatures
+    return lambda: _temperatures(lmp)
 
 
 @pytest.mark.parametrize("law", ["constant", "mushy"])
@@ -431,7 +432,6 @@ def test_dt_heating_limit_bounds_cooling(lmp):
     heating limit is the smallest (while particles cross the melting range, with its
     latent heat, the thermal limit is), no particle changes by more, and particles
     cool through the liquidus and the solidus."""
-    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
     dT, dx = 20.0, 2e-5
     run_lines(lmp, block(8, dx=dx, boundary="p p p"))
     run_lines(lmp, [f"fix hub all slm h {1.5 * dx} temperature 2000 material 1 "
@@ -441,19 +441,14 @@ def test_dt_heating_limit_bounds_cooling(lmp):
                     f"region wall block INF {1.5 * dx} INF INF INF INF units box",
                     "group wall region wall", "fix wall wall slm/temperature 300",
                     f"fix dt all slm/dt 1 heating {dT}", "run 0"])
-
-    def temperatures():
-        n = lmp.extract_global("nlocal")
-        arr = lmp.numpy.extract_fix("hub", LMP_STYLE_ATOM, LMP_TYPE_ARRAY, nrow=n, ncol=13)
-        return arr[np.argsort(lmp.numpy.extract_atom("id")[:n]), 1].copy()
     crossed = {1727: 0, 1679: 0}
     bound = 0
     for _ in range(60):
         active = int(lmp.extract_fix("dt", 0, 1, 1))
         assert active in (4, 7)
-        t0 = temperatures()
+        t0 = _temperatures(lmp)
         lmp.command("run 1")
-        t1 = temperatures()
+        t1 = _temperatures(lmp)
         change = t1 - t0
         free = t0 > 300.0    # the wall stays at 300 K
         assert np.all(change[~free] == 0.0) and np.all(change[free] <= 1e-9)

@@ -128,16 +128,24 @@ STYLES = [
 ]
 
 
+def ranks_and_newton(tmp_path, tag, styles):
+    """The deck's state after 200 steps on 1 rank with newton on, after checking that 1
+    rank with newton off and 2 ranks with newton on and off agree with it to 1e-10."""
+    ref = run_case(tmp_path, f"{tag}np1_on", geometry("on") + styles + ["run 200"], 1)
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = run_case(tmp_path, f"{tag}np{np_}_{newton}",
+                       geometry(newton) + styles + ["run 200"], np_)
+        assert_same(ref, got, 1e-10)
+    return ref
+
+
 @pytest.mark.mpi
 def test_laser_ranks_and_newton(tmp_path):
     """Same positions, velocities and temperatures on 1 and 2 ranks, newton on/off,
     after 200 steps of laser melting with flow, surface tension and losses (1e-10)."""
-    ref = run_case(tmp_path, "np1_on", geometry("on") + STYLES + ["run 200"], 1)
+    ref = ranks_and_newton(tmp_path, "", STYLES)
     assert np.max(np.abs(ref["vx"])) > 1e-4    # the pool moves
     assert ref["f_hub[2]"].max() > 1727        # and is molten
-    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
-        got = run_case(tmp_path, f"np{np_}_{newton}", geometry(newton) + STYLES + ["run 200"], np_)
-        assert_same(ref, got, 1e-10)
 
 
 @pytest.mark.mpi
@@ -148,12 +156,8 @@ def test_narrow_conduction_kernel_ranks_and_newton(tmp_path):
     narrow = [s.replace("slm/conduction slm/surface", "slm/conduction h 2.2e-5 slm/surface")
               for s in STYLES]
     assert narrow != STYLES
-    ref = run_case(tmp_path, "n_np1_on", geometry("on") + narrow + ["run 200"], 1)
+    ref = ranks_and_newton(tmp_path, "n_", narrow)
     assert ref["f_hub[2]"].max() > 1727
-    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
-        got = run_case(tmp_path, f"n_np{np_}_{newton}", geometry(newton) + narrow + ["run 200"],
-                       np_)
-        assert_same(ref, got, 1e-10)
     wide = run_case(tmp_path, "w_np1", geometry("on") + STYLES + ["run 200"], 1)
     assert np.max(np.abs(wide["f_hub[2]"] - ref["f_hub[2]"])) > 1.0
 
@@ -168,12 +172,8 @@ def test_heating_limit_ranks_newton_and_restart(tmp_path):
     assert heat != STYLES
     # the share of the last 100 steps whose step the heating limit set
     heat += ["variable bind equal f_dt[2]==7", "fix bind all ave/time 1 100 100 v_bind"]
-    ref = run_case(tmp_path, "h_np1_on", geometry("on") + heat + ["run 200"], 1)
+    ref = ranks_and_newton(tmp_path, "h_", heat)
     assert ref["f_hub[2]"].max() > 1727
-    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
-        got = run_case(tmp_path, f"h_np{np_}_{newton}", geometry(newton) + heat + ["run 200"],
-                       np_)
-        assert_same(ref, got, 1e-10)
     out = ["write_dump all custom final.dump id x y z vx vy vz f_hub[2] "
            "modify sort id format float %.17g", 'print "ACTIVE $(f_bind) $(time:%.17g)"']
     logs = {}

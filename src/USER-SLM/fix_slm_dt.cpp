@@ -87,20 +87,17 @@ int FixSLMDt::setmask()
 void FixSLMDt::init()
 {
   hub = FixSLM::find(lmp, "Fix slm/dt");
-  // particles held by fix slm/temperature keep their temperature whatever their rate
-  held = 0;
-  for (auto &ifix : modify->get_fix_list())
-    if (dynamic_cast<FixSLMTemperature *>(ifix)) held |= ifix->groupbit;
+  // particles held by fix slm/temperature keep their temperature whatever their rate;
   // at a run's setup the heat sources add their rates in their own setup, in the
   // order of definition: the heating limit sees them only if they come first
-  if (coef[HEATING] > 0.0) {
-    bool after = false;
-    for (auto &ifix : modify->get_fix_list()) {
-      if (ifix == this) after = true;
-      else if (after && dynamic_cast<FixSLMSource *>(ifix))
-        error->all(FLERR, "Fix slm/dt {}: keyword heating needs heat source fix {} ({}) "
-                   "defined before it", id, ifix->id, ifix->style);
-    }
+  held = 0;
+  bool after = false;
+  for (auto &ifix : modify->get_fix_list()) {
+    if (dynamic_cast<FixSLMTemperature *>(ifix)) held |= ifix->groupbit;
+    if (ifix == this) after = true;
+    else if (after && coef[HEATING] > 0.0 && dynamic_cast<FixSLMSource *>(ifix))
+      error->all(FLERR, "Fix slm/dt {}: keyword heating needs heat source fix {} ({}) "
+                 "defined before it", id, ifix->id, ifix->style);
   }
 }
 
