@@ -24,7 +24,7 @@ ComputeSLMEnergy::ComputeSLMEnergy(LAMMPS *lmp, int narg, char **arg) :
   vector_flag = 1;
   size_vector = NVEC;
   extvector = -1;
-  extlist = new int[NVEC]{1, 1, 1, 1, 1, 1, 0};
+  extlist = new int[NVEC]{1, 1, 1, 1, 1, 1, 0, 1, 1};
   vector = new double[NVEC];
 }
 
@@ -53,8 +53,10 @@ void ComputeSLMEnergy::init()
 /* ----------------------------------------------------------------------
    1 enthalpy change (J) since the reference of fix slm, 2 laser energy,
    3 energy lost through the surface (> 0 when heat leaves), 4 heat put in
-   by Dirichlet temperatures, 5 kinetic energy, 6 residual 1 - (2 - 3 + 4),
-   7 residual relative to the laser energy (0 without laser energy).
+   by Dirichlet temperatures, 5 kinetic energy, 6 residual 1 + 8 - (2 - 3 + 4),
+   7 residual relative to the laser energy (0 without laser energy),
+   8 enthalpy and 9 kinetic energy carried out of the box by lost atoms
+   (booked by fix slm).
    Viscous dissipation turns kinetic energy into enthalpy, so a run with
    flow closes the balance to within the kinetic energy it produced.
 ------------------------------------------------------------------------- */
@@ -83,6 +85,8 @@ void ComputeSLMEnergy::compute_vector()
   vector[LOSS] = loss;
   vector[BOUNDARY] = boundary;
   vector[KINETIC] = 0.5 * force->mvv2e * ekin;
-  vector[RESIDUAL] = dh - (laser - loss + boundary);
+  vector[LOST] = hub->lost(FixSLM::LOST_H);
+  vector[LOST_KINETIC] = hub->lost(FixSLM::LOST_KE);
+  vector[RESIDUAL] = dh + vector[LOST] - (laser - loss + boundary);
   vector[RELATIVE] = laser != 0.0 ? vector[RESIDUAL] / laser : 0.0;
 }

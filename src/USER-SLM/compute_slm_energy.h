@@ -14,7 +14,7 @@ namespace LAMMPS_NS {
 
 class ComputeSLMEnergy : public Compute {
  public:
-  enum { DH = 0, LASER, LOSS, BOUNDARY, KINETIC, RESIDUAL, RELATIVE, NVEC };
+  enum { DH = 0, LASER, LOSS, BOUNDARY, KINETIC, RESIDUAL, RELATIVE, LOST, LOST_KINETIC, NVEC };
   ComputeSLMEnergy(class LAMMPS *, int, char **);
   ~ComputeSLMEnergy() override;
   void init() override;

@@ -68,6 +68,8 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
   ghosts_stale = 1;
   nmax_tbuf = 0;
   e_ref = e_last = NaN;
+  for (double &v : lost_sum) v = 0.0;
+  lost_setup_h = 0.0;
   mat.assign(atom->ntypes + 1, SLM::Material());
 
   int iarg = 3;
@@ -106,11 +108,11 @@ FixSLM::FixSLM(LAMMPS *lmp, int narg, char **arg) :
 
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 4 + NLOST;
   global_freq = 1;
   extscalar = 1;
   extvector = -1;
-  extlist = new int[4]{1, 1, 0, 0};
+  extlist = new int[4 + NLOST]{1, 1, 0, 0, 1, 1, 1, 1};
   peratom_flag = 1;
   size_peratom_cols = NCOL;
   peratom_freq = 1;
@@ -319,6 +321,7 @@ int FixSLM::setmask()
 {
   int mask = 0;
   mask |= INITIAL_INTEGRATE;
+  mask |= PRE_EXCHANGE;
   mask |= PRE_FORCE;
   mask |= PRE_REVERSE;
   mask |= FINAL_INTEGRATE;
@@ -484,12 +487,83 @@ void FixSLM::update_derived(int i)
 
 void FixSLM::setup(int)
 {
-  const double e = total_enthalpy();
+  // the atoms lost in this setup's exchange left during the last run: they
+  // are booked as lost (book_lost), not as a change between the runs
+  const double e = total_enthalpy() + lost_setup_h;
+  lost_setup_h = 0.0;
   if (std::isnan(e_ref))
     e_ref = e;
   else if (!std::isnan(e_last))
     e_ref += e - e_last;
   e_last = NaN;
+}
+
+/* ----------------------------------------------------------------------
+   LAMMPS drops the atoms that are outside a fixed (f) face of the box when
+   it exchanges atoms between the ranks (with thermo_modify lost warn or
+   ignore).  Every exchange follows the pre_exchange of the fixes (Verlet:
+   pre_exchange, pbc, exchange; fix balance's migration keeps atoms outside
+   the box), so what is outside now is what the exchange drops: book the
+   enthalpy, kinetic energy, mass and number of the group's atoms among them,
+   so that the energy balance keeps what they carried out.  Returns the
+   enthalpy booked now (all ranks).
+------------------------------------------------------------------------- */
+
+double FixSLM::book_lost()
+{
+  int lo[3], hi[3], any = 0;
+  for (int d = 0; d < 3; d++) {
+    lo[d] = !domain->periodicity[d] && domain->boundary[d][0] == 1;
+    hi[d] = !domain->periodicity[d] && domain->boundary[d][1] == 1;
+    any |= lo[d] | hi[d];
+  }
+  if (!any) return 0.0;
+
+  // the exchange compares lamda coordinates with [0,1) in a triclinic box
+  const int tri = domain->triclinic;
+  const double unit_lo[3] = {0.0, 0.0, 0.0}, unit_hi[3] = {1.0, 1.0, 1.0};
+  const double *blo = tri ? unit_lo : domain->boxlo;
+  const double *bhi = tri ? unit_hi : domain->boxhi;
+  double **x = atom->x;
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const int *type = atom->type;
+  const double *mass = atom->mass;
+  double local[NLOST] = {0.0, 0.0, 0.0, 0.0};
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double lamda[3];
+    const double *p = x[i];
+    if (tri) {
+      domain->x2lamda(x[i], lamda);
+      p = lamda;
+    }
+    bool out = false;
+    for (int d = 0; d < 3; d++)
+      if ((lo[d] && p[d] < blo[d]) || (hi[d] && p[d] >= bhi[d])) out = true;
+    if (!out) continue;
+    const double m = mass[type[i]];
+    // an atom without state yet (fix_modify temperature) carries none
+    if (!std::isnan(state[i][COL_H])) local[LOST_H] += m * state[i][COL_H];
+    local[LOST_KE] += 0.5 * force->mvv2e * m *
+        (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    local[LOST_MASS] += m;
+    local[LOST_N] += 1.0;
+  }
+  double now[NLOST];
+  MPI_Allreduce(local, now, NLOST, MPI_DOUBLE, MPI_SUM, world);
+  for (int k = 0; k < NLOST; k++) lost_sum[k] += now[k];
+  return now[LOST_H];
+}
+
+void FixSLM::setup_pre_exchange()
+{
+  lost_setup_h = book_lost();
+}
+
+void FixSLM::pre_exchange()
+{
+  book_lost();
 }
 
 void FixSLM::post_run()
@@ -506,12 +580,16 @@ void FixSLM::post_run()
    restored if the fix is re-specified before any step is run.
 ------------------------------------------------------------------------- */
 
+// The record: e_ref, the time, the step and the lost totals.  Records
+// written before the lost totals (3 values) hold the step itself; since then
+// it is stored as -1 - step, which tells the longer record from the older one.
 void FixSLM::write_restart(FILE *fp)
 {
-  const double rec[3] = {e_ref,
-                         update->atime + (update->ntimestep - update->atimestep) * update->dt,
-                         static_cast<double>(update->ntimestep)};
-  SLM::write_doubles(lmp, fp, rec, 3);
+  double rec[3 + NLOST] = {e_ref,
+                           update->atime + (update->ntimestep - update->atimestep) * update->dt,
+                           -1.0 - static_cast<double>(update->ntimestep)};
+  for (int k = 0; k < NLOST; k++) rec[3 + k] = lost_sum[k];
+  SLM::write_doubles(lmp, fp, rec, 3 + NLOST);
 }
 
 void FixSLM::restart(char *buf)
@@ -519,7 +597,10 @@ void FixSLM::restart(char *buf)
   const double *rec = reinterpret_cast<double *>(buf);
   e_ref = rec[0];
   e_last = NaN;
-  if (static_cast<bigint>(rec[2]) == update->ntimestep) {
+  const bool with_lost = rec[2] < 0.0;
+  const bigint step = static_cast<bigint>(with_lost ? -1.0 - rec[2] : rec[2]);
+  for (int k = 0; k < NLOST; k++) lost_sum[k] = with_lost ? rec[3 + k] : 0.0;
+  if (step == update->ntimestep) {
     update->atime = rec[1];
     update->atimestep = update->ntimestep;
   }
@@ -682,6 +763,7 @@ double FixSLM::compute_scalar()
 
 double FixSLM::compute_vector(int n)
 {
+  if (n >= 4) return lost_sum[n - 4];
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   const int *type = atom->type;

@@ -38,6 +38,8 @@ class FixSLM : public Fix {
   ~FixSLM() override;
   int setmask() override;
   void init() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
   void setup_pre_force(int) override;
   void setup(int) override;
   void post_run() override;
@@ -86,6 +88,10 @@ class FixSLM : public Fix {
   double volume(int i) const { return atom->mass[atom->type[i]] / state[i][COL_RHOE]; }
   double total_enthalpy() { return compute_vector(0); }
   double energy_reference() const { return e_ref; }
+  // what the atoms of the group lost through a fixed (f) box face carried out,
+  // summed over all ranks since the fix was defined (LOST_*)
+  enum { LOST_H = 0, LOST_KE, LOST_MASS, LOST_N, NLOST };
+  double lost(int k) const { return lost_sum[k]; }
 
   double h;                   // smoothing length (kernel support 2h)
   SLM::CubicSpline kernel;
@@ -115,12 +121,15 @@ class FixSLM : public Fix {
   SLM::PerAtomValue tinit;           // initial temperature
   int ghosts_stale;
   double e_ref, e_last;    // enthalpy reference; total at the end of the last run
+  double lost_sum[NLOST];    // see lost()
+  double lost_setup_h;       // enthalpy of the atoms lost in this run's setup exchange
   double *tbuf;
   int nmax_tbuf;
 
   void parse_material(int, int, char **, int &);
   void update_derived(int i);
   void apply_initial_state();
+  double book_lost();
   void check_materials();
 };
 

@@ -1,0 +1,161 @@
+"""Atoms lost through a fixed box face (thermo_modify lost warn/ignore): fix slm books
+the enthalpy, kinetic energy, mass and number they carry out, and compute slm/energy
+keeps the lost enthalpy in its balance (doc/compute_slm_energy.md)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import lammps_slm
+from conftest import REPO, STEEL, run_lines, write_deck
+from lammps_slm.run import run_deck
+
+DX = 1e-4
+V = 0.23     # m/s, the block's drift towards the fixed face at x = 8 dx: its lattice
+             # planes (at 0.5 dx, 1.5 dx, ...) cross it at steps 21.7, 65.2, 108.7, 152.2
+             # and 195.7 of 1e-5 s, none at a step where the list is rebuilt
+MASS = 7200 * DX ** 3
+
+
+def drifting_block(newton="on", prism=False, every=5):
+    """A liquid steel block (all above the liquidus) that drifts as a whole through the
+    fixed +x face of its box, with conduction and a laser: no flow forces, so every
+    particle keeps v = (V, 0, 0) and the kinetic energy carried out is known exactly.
+    The list is rebuilt (and the atoms outside dropped) every `every` steps, counted
+    from a run's start: a run split at a multiple of it drops the same atoms at the
+    same steps as the whole run."""
+    region = ("region box prism 0 8 0 8 0 8 0 0 0" if prism else "region box block 0 8 0 8 0 8")
+    return [
+        f"newton {newton}", "units si", "atom_style sph", "boundary f p p",
+        "atom_modify map array", f"lattice sc {DX} origin 0.5 0.5 0.5", region,
+        "create_box 1 box", "create_atoms 1 box", f"mass 1 {MASS}",
+        f"neighbor {1.2 * V * 1e-5 * every} bin", f"neigh_modify every {every} delay 0 check no",
+        "variable T0 atom 1800+400*x/lx",
+        f"fix hub all slm h 1.5e-4 temperature v_T0 {STEEL}",
+        "pair_style slm/conduction", "pair_coeff * *",
+    ] + ([] if prism else [    # (fix slm/laser takes orthogonal boxes)
+        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
+        "position 4e-4 4e-4"]) + [
+        "compute energy all slm/energy",
+        f"velocity all set {V} 0 0 units box",
+        "thermo_style custom step atoms c_energy[1] c_energy[6] c_energy[8] c_energy[9] "
+        "f_hub[5] f_hub[6] f_hub[7] f_hub[8]",
+        "thermo_modify lost warn format float %.17g",
+        "thermo 50", "timestep 1e-5",
+    ]
+
+
+def balance(lmp):
+    e = lmp.numpy.extract_compute("energy", 0, 1).copy()
+    hub = [lmp.extract_fix("hub", 0, 1, k) for k in range(8)]
+    return e, hub
+
+
+@pytest.mark.parametrize("prism", [False, True])
+def test_lost_atoms_are_booked(lmp, prism):
+    """200 steps: about half of the block leaves through the face. The number and mass
+    booked are LAMMPS's own count of lost atoms times the particle mass, the kinetic
+    energy is theirs (1/2 m V^2 each, to 1e-12), and with the lost enthalpy the balance
+    closes to round-off (1e-12 of the enthalpy carried out), where without it the
+    residual would be that enthalpy. The triclinic box (zero tilt) takes the lamda
+    route of the test (without the laser, which takes orthogonal boxes only)."""
+    run_lines(lmp, drifting_block(prism=prism) + ["run 200"])
+    e, hub = balance(lmp)
+    n = 512 - lmp.get_natoms()
+    assert n == 5 * 64    # five lattice planes
+    assert hub[7] == n
+    assert hub[6] == pytest.approx(n * MASS, rel=1e-12)
+    assert hub[5] == pytest.approx(n * 0.5 * MASS * V * V, rel=1e-12)
+    lost_h = e[7]
+    assert lost_h == hub[4]
+    assert e[8] == hub[5]
+    # the atoms carried out their enthalpy (liquid steel at about 1800-2200 K)
+    assert lost_h > n * MASS * 1.2e6
+    assert abs(e[5]) <= 1e-12 * lost_h
+    assert prism or e[1] > 0    # the laser deposited energy meanwhile
+    assert abs(e[0] + lost_h - e[1]) <= 1e-12 * lost_h
+
+
+def test_atoms_lost_at_the_next_setup_are_booked_once(lmp):
+    """With the list rebuilt every 50 steps, atoms that crossed the face after step 100
+    are still in the box's sums at the end of run 120; the next run's setup drops them.
+    They are booked as lost (not as a change of the enthalpy between the runs, which
+    would move the reference): the residual stays at round-off across the runs."""
+    run_lines(lmp, drifting_block(every=50) + ["run 120"])
+    e1, hub1 = balance(lmp)
+    x = lmp.numpy.extract_atom("x")
+    outside = int(np.sum(x[:lmp.extract_global("nlocal"), 0] >= 8 * DX))
+    assert outside > 0
+    lmp.command("run 0")
+    e2, hub2 = balance(lmp)
+    assert hub2[7] - hub1[7] == outside
+    assert e2[7] > e1[7]
+    assert abs(e1[5]) <= 1e-12 * e1[7] and abs(e2[5]) <= 1e-12 * e2[7]
+    assert e2[0] == pytest.approx(e1[0] - (e2[7] - e1[7]), rel=1e-12, abs=1e-15)
+
+
+def _totals(d, lines, np_):
+    d.mkdir()
+    write_deck(d / "in.t", lines + [
+        'print "TOTALS $(c_energy[6]:%.17g) $(c_energy[8]:%.17g) $(c_energy[9]:%.17g) '
+        '$(f_hub[7]:%.17g) $(f_hub[8]:%.17g) $(c_energy[1]:%.17g)"'])
+    run_deck(d / "in.t", np=np_, cwd=d)
+    line = [s for s in (d / "log.lammps").read_text().splitlines() if s.startswith("TOTALS")]
+    return np.array([float(v) for v in line[-1].split()[1:]])
+
+
+@pytest.mark.mpi
+def test_lost_totals_ranks_newton_and_restart(tmp_path):
+    """The lost totals and the residual on 1 and 2 ranks (the face on rank 1's side),
+    newton on and off, agree to 1e-12 after 200 steps; on 2 ranks run 200 = run 100 +
+    write_restart/read_restart + run 100, the totals carried by the restart file."""
+    ref = _totals(tmp_path / "np1_on", drifting_block("on") + ["run 200"], 1)
+    assert ref[4] == 5 * 64
+    for np_, newton in ((1, "off"), (2, "on"), (2, "off")):
+        got = _totals(tmp_path / f"np{np_}_{newton}", drifting_block(newton) + ["run 200"], np_)
+        assert got[4] == ref[4]
+        np.testing.assert_allclose(got[1:], ref[1:], rtol=1e-12)
+        assert abs(got[0]) <= 1e-12 * ref[1]
+    d = tmp_path / "pieces"
+    d.mkdir()
+    write_deck(d / "in.a", drifting_block() + ["run 100", "write_restart state.rst"])
+    run_deck(d / "in.a", np=2, cwd=d, log="log.a")
+    second = [
+        "units si", "atom_style sph", "read_restart ../pieces/state.rst",
+        f"neighbor {1.2 * V * 5e-5} bin", "neigh_modify every 5 delay 0 check no",
+        f"fix hub all slm h 1.5e-4 temperature 1800 {STEEL}",
+        "pair_style slm/conduction", "pair_coeff * *",
+        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
+        "position 4e-4 4e-4",
+        "compute energy all slm/energy", "thermo_modify lost warn", "timestep 1e-5",
+        "run 100"]
+    got = _totals(tmp_path / "cont", second, 2)
+    straight = _totals(tmp_path / "np2_straight", drifting_block() + ["run 200"], 2)
+    assert got[4] == straight[4]
+    np.testing.assert_allclose(got[1:], straight[1:], rtol=1e-12)
+
+
+def test_restart_file_without_lost_totals(lmp):
+    """A restart file written before the lost totals existed (tests/data, fix slm's
+    3-value record, written by c4724ea) still continues: the enthalpy reference and the
+    time are the written ones, the lost totals start at 0."""
+    rec = json.loads((REPO / "tests/data/restart_fix_slm_v1.json").read_text())
+    run_lines(lmp, [
+        "units si", "atom_style sph",
+        f"read_restart {REPO / 'tests/data/restart_fix_slm_v1.bin'}",
+        f"neighbor {0.1 * DX} bin",
+        f"fix hub all slm h 1.5e-4 temperature 1500 {STEEL}",
+        "pair_style slm/conduction", "pair_coeff * *",
+        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
+        "position 3e-4 3e-4",
+        "compute energy all slm/energy", "timestep 5e-5", "run 0"])
+    e, hub = balance(lmp)
+    assert lmp.get_thermo("time") == pytest.approx(rec["time"], rel=1e-15)
+    assert hub[0] == pytest.approx(rec["enthalpy"], rel=1e-15)
+    assert e[0] == pytest.approx(rec["dH"], rel=1e-12)
+    assert hub[4:] == [0.0, 0.0, 0.0, 0.0]
+    lmp.command("run 20")
+    e, _ = balance(lmp)
+    assert e[1] > rec["laser"]
+    assert abs(e[5]) <= 1e-12 * e[1]
