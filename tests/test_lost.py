@@ -3,6 +3,7 @@ the enthalpy, kinetic energy, mass and number they carry out, and compute slm/en
 keeps the lost enthalpy in its balance (doc/compute_slm_energy.md)."""
 
 import json
+import struct
 
 import numpy as np
 import pytest
@@ -136,10 +137,74 @@ def test_lost_totals_ranks_newton_and_restart(tmp_path):
     np.testing.assert_allclose(got[1:], straight[1:], rtol=1e-12)
 
 
+def _old_record(path):
+    """Rewrite fix slm's global record in a restart file to the three-value form of the
+    builds before the lost totals (e_ref, time, step; as c4724ea wrote it). LAMMPS
+    writes each fix's record after its ID and style, as (int bytes, data), and the file
+    has no offsets, so the record can be replaced in place."""
+    raw = path.read_bytes()
+    key = struct.pack("i", 4) + b"hub\0" + struct.pack("i", 4) + b"slm\0"
+    at = raw.index(key) + len(key)
+    size, = struct.unpack_from("i", raw, at)
+    assert size == 7 * 8
+    rec = struct.unpack_from("7d", raw, at + 4)
+    old = struct.pack("i", 24) + struct.pack("3d", rec[0], rec[1], -1.0 - rec[2])
+    path.write_bytes(raw[:at] + old + raw[at + 4 + size:])
+    return rec
+
+
+def _continue(lmp, path, steps):
+    run_lines(lmp, [
+        "units si", "atom_style sph", f"read_restart {path}",
+        f"neighbor {1.2 * V * 5e-5} bin", "neigh_modify every 5 delay 0 check no",
+        f"fix hub all slm h 1.5e-4 temperature 1800 {STEEL}",
+        "pair_style slm/conduction", "pair_coeff * *",
+        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
+        "position 4e-4 4e-4",
+        "compute energy all slm/energy", "thermo_modify lost warn", "timestep 1e-5",
+        f"run {steps}"])
+
+
+def test_restart_record_without_lost_totals(tmp_path):
+    """A restart file whose fix slm record has the three values of the builds before
+    the lost totals continues: the energy reference and the time are the written ones,
+    the lost totals start at 0, so the enthalpy that left before the file stays in the
+    residual, as it did in those builds, and nothing more does (1e-12). The same file
+    with the present record carries the totals and keeps the residual at round-off."""
+    first = lammps_slm.lammps()
+    run_lines(first, drifting_block() + ["run 100"])
+    e_ref, hub_ref = balance(first)
+    t_ref = first.get_thermo("time")
+    first.command(f"write_restart {tmp_path / 'new.rst'}")
+    first.close()
+    assert hub_ref[7] == 128
+    (tmp_path / "old.rst").write_bytes((tmp_path / "new.rst").read_bytes())
+    rec = _old_record(tmp_path / "old.rst")
+    assert rec[3:] == tuple(hub_ref[4:])
+    for name, lost in (("new.rst", hub_ref[4:]), ("old.rst", [0.0] * 4)):
+        lmp = lammps_slm.lammps()
+        _continue(lmp, tmp_path / name, 0)
+        e, hub = balance(lmp)
+        assert lmp.get_thermo("time") == pytest.approx(t_ref, rel=1e-15)
+        assert e[0] == pytest.approx(e_ref[0], rel=1e-12)
+        assert hub[4:] == lost
+        lmp.command("run 100")
+        e, hub = balance(lmp)
+        assert hub[7] - lost[3] == 192    # three more planes
+        assert abs(e[5] - (e_ref[5] if name == "new.rst" else e_ref[5] - e_ref[7])) \
+            <= 1e-12 * hub[4]
+        lmp.close()
+
+
 def test_restart_file_without_lost_totals(lmp):
     """A restart file written before the lost totals existed (tests/data, fix slm's
-    3-value record, written by c4724ea) still continues: the enthalpy reference and the
-    time are the written ones, the lost totals start at 0."""
+    3-value record, written by c4724ea with the pinned wheel's LAMMPS) still continues:
+    the enthalpy reference and the time are the written ones, the lost totals start at
+    0. LAMMPS reads restart files of its own version only (LAMMPS 4 Feb 2025 of the
+    Open MPI lane stops on this header: "Invalid flag in header section"), so there
+    the test is skipped; the record itself is tested in both lanes above."""
+    if lmp.version() != 20250722:
+        pytest.skip(f"restart file of LAMMPS 20250722, this is {lmp.version()}")
     rec = json.loads((REPO / "tests/data/restart_fix_slm_v1.json").read_text())
     run_lines(lmp, [
         "units si", "atom_style sph",
