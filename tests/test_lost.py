@@ -19,6 +19,22 @@ V = 0.23     # m/s, the block's drift towards the fixed face at x = 8 dx: its la
 MASS = 7200 * DX ** 3
 
 
+def physics(temperature, laser=True):
+    """The hub, conduction, the laser and the balance of the drifting block (also
+    re-specified after read_restart)."""
+    return [f"fix hub all slm h 1.5e-4 temperature {temperature} {STEEL}",
+            "pair_style slm/conduction", "pair_coeff * *"] + ([
+            "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
+            "position 4e-4 4e-4"] if laser else []) + ["compute energy all slm/energy"]
+
+
+def continuation(path, steps):
+    """The drifting block continued from a restart file (list every 5 steps)."""
+    return ["units si", "atom_style sph", f"read_restart {path}",
+            f"neighbor {1.2 * V * 5e-5} bin", "neigh_modify every 5 delay 0 check no"
+            ] + physics(1800) + ["thermo_modify lost warn", "timestep 1e-5", f"run {steps}"]
+
+
 def drifting_block(newton="on", prism=False, every=5):
     """A liquid steel block (all above the liquidus) that drifts as a whole through the
     fixed +x face of its box, with conduction and a laser: no flow forces, so every
@@ -33,12 +49,7 @@ def drifting_block(newton="on", prism=False, every=5):
         "create_box 1 box", "create_atoms 1 box", f"mass 1 {MASS}",
         f"neighbor {1.2 * V * 1e-5 * every} bin", f"neigh_modify every {every} delay 0 check no",
         "variable T0 atom 1800+400*x/lx",
-        f"fix hub all slm h 1.5e-4 temperature v_T0 {STEEL}",
-        "pair_style slm/conduction", "pair_coeff * *",
-    ] + ([] if prism else [    # (fix slm/laser takes orthogonal boxes)
-        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
-        "position 4e-4 4e-4"]) + [
-        "compute energy all slm/energy",
+    ] + physics("v_T0", laser=not prism) + [    # (fix slm/laser takes orthogonal boxes)
         f"velocity all set {V} 0 0 units box",
         "thermo_style custom step atoms c_energy[1] c_energy[6] c_energy[8] c_energy[9] "
         "f_hub[5] f_hub[6] f_hub[7] f_hub[8]",
@@ -122,16 +133,7 @@ def test_lost_totals_ranks_newton_and_restart(tmp_path):
     d.mkdir()
     write_deck(d / "in.a", drifting_block() + ["run 100", "write_restart state.rst"])
     run_deck(d / "in.a", np=2, cwd=d, log="log.a")
-    second = [
-        "units si", "atom_style sph", "read_restart ../pieces/state.rst",
-        f"neighbor {1.2 * V * 5e-5} bin", "neigh_modify every 5 delay 0 check no",
-        f"fix hub all slm h 1.5e-4 temperature 1800 {STEEL}",
-        "pair_style slm/conduction", "pair_coeff * *",
-        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
-        "position 4e-4 4e-4",
-        "compute energy all slm/energy", "thermo_modify lost warn", "timestep 1e-5",
-        "run 100"]
-    got = _totals(tmp_path / "cont", second, 2)
+    got = _totals(tmp_path / "cont", continuation("../pieces/state.rst", 100), 2)
     straight = _totals(tmp_path / "np2_straight", drifting_block() + ["run 200"], 2)
     assert got[4] == straight[4]
     np.testing.assert_allclose(got[1:], straight[1:], rtol=1e-12)
@@ -153,18 +155,6 @@ def _old_record(path):
     return rec
 
 
-def _continue(lmp, path, steps):
-    run_lines(lmp, [
-        "units si", "atom_style sph", f"read_restart {path}",
-        f"neighbor {1.2 * V * 5e-5} bin", "neigh_modify every 5 delay 0 check no",
-        f"fix hub all slm h 1.5e-4 temperature 1800 {STEEL}",
-        "pair_style slm/conduction", "pair_coeff * *",
-        "fix laser all slm/laser power 50 radius 2e-4 reflectance 0.7 absorption 1e5 "
-        "position 4e-4 4e-4",
-        "compute energy all slm/energy", "thermo_modify lost warn", "timestep 1e-5",
-        f"run {steps}"])
-
-
 def test_restart_record_without_lost_totals(tmp_path):
     """A restart file whose fix slm record has the three values of the builds before
     the lost totals continues: the energy reference and the time are the written ones,
@@ -183,7 +173,7 @@ def test_restart_record_without_lost_totals(tmp_path):
     assert rec[3:] == tuple(hub_ref[4:])
     for name, lost in (("new.rst", hub_ref[4:]), ("old.rst", [0.0] * 4)):
         lmp = lammps_slm.lammps()
-        _continue(lmp, tmp_path / name, 0)
+        run_lines(lmp, continuation(tmp_path / name, 0))
         e, hub = balance(lmp)
         assert lmp.get_thermo("time") == pytest.approx(t_ref, rel=1e-15)
         assert e[0] == pytest.approx(e_ref[0], rel=1e-12)
