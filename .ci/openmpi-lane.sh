@@ -216,6 +216,7 @@ LANE_ENV=(
   SLM_PLUGIN=$WORK/build/slmplugin.so
   SLM_LMP=$PREFIX/bin/lmp
   SLM_MPIRUN=mpirun
+  SLM_MPIRUN_ARGS=--oversubscribe
   OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
   OMPI_MCA_btl=self,sm
   OMP_NUM_THREADS=1
