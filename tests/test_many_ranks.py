@@ -48,18 +48,18 @@ GLOBALS = ["time", "c_energy[2]", "c_energy[6]", "c_pool[5]", "c_pool[6]", "c_po
 STEPS = 100
 
 
-def deck(newton, procs, balance):
-    lines = [f"newton {newton}", f"processors {procs}", "units si", "atom_style sph",
-             "boundary f f fm", "atom_modify map array",
-             "lattice sc 2e-5 origin 0.5 0.5 0.5", "region box block 0 16 0 10 0 6",
-             "create_box 1 box", "create_atoms 1 box", f"mass 1 {7200 * 8e-15}",
-             "neighbor 2e-6 bin"]
-    if balance:
-        # the powder deck's balancer, every 50 steps, with the particles at x < 0.12 mm
-        # weighing five times the others, so the cuts move off the lattice's middle
-        lines += ["variable w atom 1+4*(x<1.2e-4)",
-                  "fix lb all balance 50 1.0 shift xy 10 1.0 weight var w"]
-    lines += STYLES + ["fix x0 all store/state 0 x y z", f"run {STEPS}"]
+def geometry(newton, procs):
+    return [f"newton {newton}", f"processors {procs}", "units si", "atom_style sph",
+            "boundary f f fm", "atom_modify map array",
+            "lattice sc 2e-5 origin 0.5 0.5 0.5", "region box block 0 16 0 10 0 6",
+            "create_box 1 box", "create_atoms 1 box", f"mass 1 {7200 * 8e-15}",
+            "neighbor 2e-6 bin"]
+
+
+def finish(steps, balance=False):
+    """Run, print the globals (and the balancer's imbalance before and after its last
+    rebalance), dump the particles."""
+    lines = ["fix x0 all store/state 0 x y z", f"run {steps}"]
     if balance:
         lines.append("print 'IMBALANCE $(f_lb[3]:%.6g) $(f_lb:%.6g)'")
     for k, g in enumerate(GLOBALS):
@@ -69,21 +69,49 @@ def deck(newton, procs, balance):
     return lines
 
 
-def run(tmp_path, name, np_, newton="on", procs="* * *", balance=False):
+def deck(newton, procs, balance):
+    lines = geometry(newton, procs)
+    if balance:
+        # the powder deck's balancer, every 50 steps, with the particles at x < 0.12 mm
+        # weighing five times the others, so the cuts move off the lattice's middle
+        lines += ["variable w atom 1+4*(x<1.2e-4)",
+                  "fix lb all balance 50 1.0 shift xy 10 1.0 weight var w"]
+    return lines + STYLES + finish(STEPS, balance)
+
+
+def run(tmp_path, name, np_, newton="on", procs="* * *", balance=False, lines=None,
+        by_site=True):
     d = tmp_path / name
-    d.mkdir()
-    write_deck(d / "in.t", deck(newton, procs, balance))
+    d.mkdir(exist_ok=True)
+    write_deck(d / "in.t", lines or deck(newton, procs, balance))
     _, log = run_deck(d / "in.t", np=np_, cwd=d)
     text = log.read_text()
     glob = np.array([float(v) for _, v in sorted(
         (int(k), v) for k, v in re.findall(r"^GLOBAL (\d+) (\S+)$", text, re.M))])
     grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", text).groups()
     imb = re.findall(r"^IMBALANCE (\S+) (\S+)$", text, re.M)
-    return final_state(d), glob, tuple(int(g) for g in grid), imb
+    return final_state(d, by_site), glob, tuple(int(g) for g in grid), imb
+
+
+def assert_globals(g, gref, name):
+    """The globals to 1e-9 relative; the residual, near zero, to 1e-9 of the deposit."""
+    for k in range(len(GLOBALS)):
+        scale = gref[1] if GLOBALS[k] == "c_energy[6]" else abs(gref[k])
+        assert abs(g[k] - gref[k]) <= 1e-9 * scale, (name, GLOBALS[k])
+
+
+@pytest.fixture(scope="module")
+def grid_run(tmp_path_factory):
+    """The deck on the 2 x 2 grid, newton on: its folder and globals (shared by the
+    rank and the restart tests)."""
+    d = tmp_path_factory.mktemp("grid")
+    _, g, grid, _ = run(d, "np4_on", 4, procs="2 2 1")
+    assert grid == (2, 2, 1)
+    return d / "np4_on", g
 
 
 @pytest.mark.mpi
-def test_complete_model_on_three_and_four_ranks(tmp_path):
+def test_complete_model_on_three_and_four_ranks(tmp_path, grid_run):
     """1 rank (newton on) against 3 ranks in a row and 4 ranks in a 2 x 2 grid (newton on,
     and newton off with the cuts moved by fix balance) after 100 steps of the complete
     model: positions, velocities and temperatures to 1e-10 of their range, the time,
@@ -94,9 +122,10 @@ def test_complete_model_on_three_and_four_ranks(tmp_path):
     assert np.max(np.abs(ref["vx"])) > 1e-4       # the pool moves
     assert ref["f_hub[2]"].max() > 1727           # and is molten
     assert gref[6] > 0 and gref[4] > 0            # a pool with mass and width
+    assert_same(ref, final_state(grid_run[0]), 1e-10)
+    assert_globals(grid_run[1], gref, "np4_on")
     for name, np_, newton, procs, balance, want in (
             ("np3", 3, "on", "3 1 1", False, (3, 1, 1)),
-            ("np4_on", 4, "on", "2 2 1", False, (2, 2, 1)),
             ("np4_off_balance", 4, "off", "2 2 1", True, (2, 2, 1))):
         got, g, grid, imb = run(tmp_path, name, np_, newton, procs, balance)
         assert grid == want, name
@@ -104,12 +133,31 @@ def test_complete_model_on_three_and_four_ranks(tmp_path):
             before, after = map(float, imb[-1])
             assert before > 1.5 and after < before, imb
         assert_same(ref, got, 1e-10)
-        energy = gref[1]    # deposited laser energy
-        for k in range(len(GLOBALS)):
-            if GLOBALS[k] == "c_energy[6]":
-                assert abs(g[k] - gref[k]) <= 1e-9 * energy, (name, GLOBALS[k])
-            else:
-                assert abs(g[k] - gref[k]) <= 1e-9 * abs(gref[k]), (name, GLOBALS[k])
+        assert_globals(g, gref, name)
+
+
+@pytest.mark.mpi
+def test_restart_on_other_rank_counts(tmp_path, grid_run):
+    """write_restart on the 2 x 2 grid after 50 steps, read_restart on 1 rank and on 3
+    ranks in a row, 50 more steps: the state of 100 steps on the 2 x 2 grid (the same
+    atom ids), particles to 1e-10 and the globals (time, energies, the pool, enthalpy)
+    to 1e-9 with the balance's residual, so every per-atom and global state of the
+    complete model travels in the file whatever the ranks that read it."""
+    half = STEPS // 2
+    ref, gref = final_state(grid_run[0], by_site=False), grid_run[1]
+    d = tmp_path / "write"
+    d.mkdir()
+    write_deck(d / "in.t", geometry("on", "2 2 1") + STYLES + [f"run {half}",
+               f"write_restart {d / 'half.rst'}"])
+    run_deck(d / "in.t", np=4, cwd=d)
+    for np_, procs in ((1, "* * *"), (3, "3 1 1")):
+        lines = (["newton on", f"processors {procs}", f"read_restart {d / 'half.rst'}",
+                  "neighbor 2e-6 bin"] + STYLES + finish(half))
+        got, g, grid, _ = run(tmp_path, f"read{np_}", np_, lines=lines, by_site=False)
+        assert grid == ((1, 1, 1) if np_ == 1 else (3, 1, 1))
+        assert g[0] == pytest.approx(gref[0], rel=1e-12)    # the time went on
+        assert_same(ref, got, 1e-10)
+        assert_globals(g, gref, f"read{np_}")
 
 
 def rod_geometry(newton, procs):
