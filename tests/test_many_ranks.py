@@ -207,3 +207,16 @@ def test_free_rod_across_four_ranks(tmp_path):
         assert f"{grid} MPI processor grid" in (tmp_path / name / "log.lammps").read_text()
         assert rod_momentum(got) <= 1e-12
         assert_same(ref, got, 1e-10)
+
+
+def test_oversubscribed_runs_throttle_mpich():
+    """run_deck switches MPICH's progress throttle on only for more ranks than cores,
+    and keeps a value the environment already sets."""
+    import os
+    from lammps_slm.run import THROTTLE, oversubscribed_env
+    cores = len(os.sched_getaffinity(0))
+    assert oversubscribed_env({"A": "1"}, cores) == {"A": "1"}
+    over = oversubscribed_env({"A": "1"}, cores + 1)
+    assert over == dict({"A": "1"}, **THROTTLE)
+    mine = {"MPIR_CVAR_CH4_PROGRESS_THROTTLE": "0"}
+    assert oversubscribed_env(mine, cores + 1)["MPIR_CVAR_CH4_PROGRESS_THROTTLE"] == "0"

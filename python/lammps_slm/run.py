@@ -35,6 +35,24 @@ def lmp_command(np=1):
     return [mpirun, "-np", str(np)] + extra + [lmp]
 
 
+# MPICH's progress throttle: a usleep(1) after this many polls without progress
+THROTTLE = {"MPIR_CVAR_CH4_PROGRESS_THROTTLE": "1",
+            "MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT": "100"}
+
+
+def oversubscribed_env(env, np):
+    """env for np ranks: with more ranks than this process may use cores, MPICH's ranks
+    (which busy-poll) spend each exchange waiting out the time slices of ranks that
+    have work, so the throttle is switched on unless env sets it (4 ranks on 2 cores,
+    the 2 x 2 deck of tests/test_many_ranks.py: 17.6 s -> 4.6 s). It changes no
+    arithmetic. Open MPI yields by itself when oversubscribed and ignores these."""
+    if np > len(os.sched_getaffinity(0)):
+        env = dict(env)
+        for k, v in THROTTLE.items():
+            env.setdefault(k, v)
+    return env
+
+
 def is_wrapper(cmd):
     """True if the lmp of cmd is the lammps wheel's Python launcher script."""
     lmp = next((c for c in cmd if os.path.basename(c).startswith("lmp")), None)
@@ -69,7 +87,8 @@ def run_deck(deck, variables=None, np=1, cwd=None, log="log.lammps", progress=No
     for k, v in (variables or {}).items():
         cmd += ["-var", str(k), str(v)]
     t0 = time.time()
-    proc = subprocess.Popen(cmd, cwd=cwd, env=lmp_env(wrapper=is_wrapper(cmd)), stdout=subprocess.PIPE,
+    env = oversubscribed_env(lmp_env(wrapper=is_wrapper(cmd)), np)
+    proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
     lines = []
     for line in proc.stdout:
