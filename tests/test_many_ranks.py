@@ -13,8 +13,9 @@ import pytest
 
 from conftest import write_deck
 from lammps_slm.run import run_deck
-from test_flow_invariance import assert_same, final_state
+from test_flow_invariance import assert_same, final_state, run_case
 from test_laser import STEEL
+from test_surface import STYLES as SURFACE, geometry as surface_geometry
 
 # the slab of the laser invariance tests (16 x 10 x 6 particles of 20 um), with every
 # option of the example decks that exchanges data between ranks: the surface gradient
@@ -164,13 +165,12 @@ def rod_geometry(newton, procs):
     """test_surface's liquid cube on its solid slab, and above them a free liquid rod
     along x through the whole box (x = -3 to 25 lattice, 1.7 in radius), which sigma(T)
     pulls along its length (T rises with x)."""
-    return [f"newton {newton}", f"processors {procs}", "units si", "atom_style sph",
-            "boundary f f f", "atom_modify map array", "lattice sc 1e-4 origin 0.5 0.5 0.5",
-            "region box block -4 26 -4 10 -4 12", "create_box 2 box",
-            "region slab block -3 9 -3 9 -3 0", "create_atoms 1 region slab",
-            "region cube block 1 6 1 6 0 5", "create_atoms 2 region cube",
-            "region rod cylinder x 3.6 8.5 1.7 -3 25 units lattice", "create_atoms 2 region rod",
-            f"mass * {7200e-12}", "neighbor 1e-5 bin"]
+    g = surface_geometry(newton)
+    g[g.index("region box block -4 10 -4 10 -4 10")] = "region box block -4 26 -4 10 -4 12"
+    k = g.index(f"mass * {7200e-12}")
+    return (g[:1] + [f"processors {procs}"] + g[1:k] +
+            ["region rod cylinder x 3.6 8.5 1.7 -3 25 units lattice",
+             "create_atoms 2 region rod"] + g[k:])
 
 
 def rod_momentum(state):
@@ -192,8 +192,6 @@ def test_free_rod_across_four_ranks(tmp_path):
     after 100 steps is the 1-rank state to 1e-10, newton on and off. (Stopped after one
     exchange, the labels split the rod into bodies of their own and the 4 x 1 x 1 state
     moves off the 1-rank one.)"""
-    from test_flow_invariance import run_case
-    from test_surface import STYLES as SURFACE
     conserve = [l.replace("slm/surface", "slm/surface drops conserve")
                 if l.startswith("pair_style") else l for l in SURFACE]
     ref = run_case(tmp_path, "np1", rod_geometry("on", "* * *") + conserve + ["run 100"], 1)
