@@ -393,6 +393,25 @@ CASES.update({
                               ["fix laser all slm/laser path bad.path radius 1e-4 "
                                "reflectance 0.7 absorption 1e5"],
                               ["Fix slm/laser", "bad.path", "line 1", "'lots' is not a number"]),
+    # --- numbers beyond a double or an int: an error, not std::stod's exception
+    # (which LAMMPS does not catch: the process aborted)
+    "overflow_keyword": ([HUB], [LASER.replace("power 100", "power 1e999")],
+                         ["Fix slm/laser", "keyword power", "1e999", "out of range"]),
+    "overflow_material": ([], [f"fix hub all slm h 1.5e-4 {mat(density='1e400')}"],
+                          ["Fix slm", "keyword density", "1e400", "out of range"]),
+    "overflow_per_atom_value": ([HUB], ["fix b all slm/temperature 1e999"],
+                                ["slm/temperature", "1e999", "out of range"]),
+    "overflow_cutoff": ([HUB, "pair_style slm/conduction"], ["pair_coeff * * 1e999"],
+                        ["slm/conduction", "cutoff 1e999", "out of range"]),
+    "overflow_path_file": ([HUB, "print 'dwell 0 0 1e-3 1e999' file bad.path screen no"],
+                           ["fix laser all slm/laser path bad.path radius 1e-4 "
+                            "reflectance 0.7 absorption 1e5"],
+                           ["Fix slm/laser", "bad.path", "line 1", "'1e999' is out of range"]),
+    "overflow_dt_N": ([FLOWHUB], ["fix dt all slm/dt 99999999999"],
+                      ["slm/dt", "positive integer", "'99999999999'"]),
+    "overflow_material_type": ([], ["fix hub all slm h 1e-4 " + mat().replace(
+                                   "material 1", "material 99999999999999999999")],
+                               ["material", "atom type '99999999999999999999'", "does not exist"]),
     "laser_no_hub": ([], [LASER, "run 0"], ["Fix slm/laser", "requires fix slm"]),
     # --- fix slm/loss
     "loss_no_ambient": ([HUB], ["fix loss all slm/loss convection 20"],
@@ -518,3 +537,19 @@ def test_atom_style_must_be_sph():
             lmp.command(HUB)
     finally:
         lmp.close()
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["verify", "stefan", "--np", "0"], "rank count must be >= 1, got 0"),
+    (["run", "deck", "--np", "-2"], "rank count must be >= 1, got -2"),
+    (["demo", "--np", "two"], "expected a rank count, got 'two'"),
+    (["bench", "full", "--np", "1,0"], "rank count must be >= 1, got 0"),
+])
+def test_cli_rank_count_must_be_positive(argv, fragment, capsys):
+    # a run on no ranks used to go ahead (in one process) and report np 0
+    from lammps_slm import cli
+    with pytest.raises(SystemExit) as info:
+        cli.main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --np" in err and fragment in err

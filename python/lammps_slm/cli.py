@@ -105,7 +105,7 @@ def cmd_bench(a):
         print(f"slm bench: unknown benchmark '{a.name}' (have: {', '.join(bench.BENCHMARKS)})",
               file=sys.stderr)
         return 2
-    ranks = tuple(int(r) for r in a.np.split(","))
+    ranks = a.np
     size = {} if a.n is None else {"n": a.n}
     if a.reps < 1 or a.rounds < 1 or a.steps < 1:
         print(f"slm bench: --reps, --rounds and --steps must be >= 1 (got {a.reps}, {a.rounds}, "
@@ -289,6 +289,22 @@ def cmd_plugin_path(a):
     return 0
 
 
+def ranks_type(text):
+    """--np: a rank count >= 1 (argparse's error otherwise, not a run on no ranks)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a rank count, got '{text}'") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"rank count must be >= 1, got {n}")
+    return n
+
+
+def rank_list_type(text):
+    """slm bench --np: comma-separated rank counts, each >= 1."""
+    return tuple(ranks_type(r) for r in text.split(","))
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="slm", description="USER-SLM: SPH laser melting in LAMMPS")
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -298,7 +314,7 @@ def main(argv=None):
     v.add_argument("--list", action="store_true", help="list the cases")
     v.add_argument("--resolution", default="ci",
                    help="ci (default), paper, or another of the case's (slm verify --list)")
-    v.add_argument("--np", type=int, default=2, help="MPI ranks (default 2)")
+    v.add_argument("--np", type=ranks_type, default=2, help="MPI ranks (default 2)")
     v.add_argument("--json", help="write metrics, references and verdict to this file")
     v.add_argument("--out", help="output folder")
     v.add_argument("--quiet", action="store_true")
@@ -314,7 +330,7 @@ def main(argv=None):
 
     b = sub.add_parser("bench", help="benchmark against LAMMPS's built-in SPH styles")
     b.add_argument("name", help="conduction | flow | surface | full | powder | stefan")
-    b.add_argument("--np", default="1,2",
+    b.add_argument("--np", type=rank_list_type, default=(1, 2),
                    help="comma-separated rank counts (default 1,2; stefan uses the first)")
     b.add_argument("--n", type=int, default=None,
                    help="size: lattice points per side (conduction 40, flow 30, surface 24, "
@@ -330,13 +346,13 @@ def main(argv=None):
     b.set_defaults(func=cmd_bench)
 
     d = sub.add_parser("demo", help="the main example (what 'make demo' runs)")
-    d.add_argument("--np", type=int, default=2)
+    d.add_argument("--np", type=ranks_type, default=2)
     d.add_argument("--out", default="out/demo")
     d.set_defaults(func=cmd_demo)
 
     r = sub.add_parser("run", help="run a deck with the plugin loaded")
     r.add_argument("deck")
-    r.add_argument("--np", type=int, default=1)
+    r.add_argument("--np", type=ranks_type, default=1)
     r.add_argument("--var", action="append", default=[], metavar="NAME=VALUE")
     r.add_argument("--out")
     r.set_defaults(func=cmd_run)

@@ -44,9 +44,8 @@ void FixSLM::check_types(LAMMPS *lmp, const std::string &ctx, const char *arg)
   const int ntypes = lmp->atom->ntypes;
   auto ok = [&](const std::string &t) {
     if (t.empty()) return true;
-    if (!utils::is_integer(t)) return false;
-    const long v = std::stol(t);
-    return v >= 1 && v <= ntypes;
+    int v;
+    return utils::is_integer(t) && SLM::to_int(t.c_str(), v) && v >= 1 && v <= ntypes;
   };
   const auto star = s.find('*');
   const bool good = star == std::string::npos

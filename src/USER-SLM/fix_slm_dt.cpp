@@ -35,10 +35,9 @@ FixSLMDt::FixSLMDt(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), hub(nullptr), active(-1), held(0), dtmin(0.0), dtmax(0.0)
 {
   if (narg < 4) error->all(FLERR, "Fix slm/dt: expected 'fix ID group slm/dt N [keyword value ...]'");
-  if (!utils::is_integer(arg[3]) || std::stol(arg[3]) < 1)
+  if (!utils::is_integer(arg[3]) || !SLM::to_int(arg[3], nevery) || nevery < 1)
     error->all(FLERR, "Fix slm/dt: N (steps between updates) must be a positive integer, got '{}'",
                arg[3]);
-  nevery = std::stoi(arg[3]);
   // coefficients of SPEC 2.7, except acoustic: 0.25 instead of 0.4, because
   // with 0.4 and 0.3 a steel melt (mu = 6 mPa s) at rest in its container blows
   // up (see doc/fix_slm_dt.md); 0.25 is Morris et al.'s value

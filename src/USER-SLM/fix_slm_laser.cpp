@@ -153,9 +153,12 @@ void FixSLMLaser::read_path(const char *file)
     if (w.empty()) continue;
     std::vector<double> num;
     for (size_t k = 1; k < w.size(); k++) {
+      double v;
       if (!utils::is_double(w[k]))
         error->all(FLERR, "{}: path file '{}' line {}: '{}' is not a number", ctx, file, n, w[k]);
-      num.push_back(std::stod(w[k]));
+      if (!SLM::to_double(w[k].c_str(), v))
+        error->all(FLERR, "{}: path file '{}' line {}: '{}' is out of range", ctx, file, n, w[k]);
+      num.push_back(v);
     }
     const std::string msg = path.add_line(w, num);
     if (!msg.empty()) error->all(FLERR, "{}: path file '{}' line {}: {}", ctx, file, n, msg);

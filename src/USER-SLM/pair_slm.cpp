@@ -10,6 +10,7 @@
 #include "fix_slm.h"
 #include "memory.h"
 #include "neighbor.h"
+#include "slm_args.h"
 #include "slm_surface.h"
 #include "utils.h"
 
@@ -65,7 +66,8 @@ void PairSLM::coeff(int narg, char **arg)
   if (narg == 3) {
     if (!utils::is_double(arg[2]))
       error->all(FLERR, "Pair_coeff {}: cutoff expects a number, got '{}'", name, arg[2]);
-    cut_user = std::stod(arg[2]);
+    if (!SLM::to_double(arg[2], cut_user))
+      error->all(FLERR, "Pair_coeff {}: cutoff {} is out of range", name, arg[2]);
     if (!(cut_user > 0.0))
       error->all(FLERR, "Pair_coeff {}: cutoff {} must be > 0", name, arg[2]);
   }

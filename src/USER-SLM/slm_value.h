@@ -11,6 +11,7 @@
 #include "input.h"
 #include "lammps.h"
 #include "memory.h"
+#include "slm_args.h"
 #include "utils.h"
 #include "variable.h"
 
@@ -31,7 +32,8 @@ class PerAtomValue {
       if (varname.empty()) lmp->error->all(FLERR, "{}: empty variable name in '{}'", ctx, arg);
       kind = EQUAL;    // refined in init()
     } else if (LAMMPS_NS::utils::is_double(arg)) {
-      value = std::stod(arg);
+      if (!to_double(arg.c_str(), value))
+        lmp->error->all(FLERR, "{}: value {} is out of range (not a finite double)", ctx, arg);
       kind = CONSTANT;
     } else {
       lmp->error->all(FLERR, "{}: expected a number or v_name, got '{}'", ctx, arg);
