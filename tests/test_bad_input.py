@@ -5,10 +5,12 @@ error message must contain. Errors raised while parsing appear at the command;
 those only checkable at run time (missing variable, fix order, cutoff) at 'run 0'.
 """
 
+import re
+
 import pytest
 
 import lammps_slm
-from conftest import STEEL, block, run_lines
+from conftest import STEEL, block, deck_commands, run_lines
 
 HUB = f"fix hub all slm h 1.5e-4 temperature 1500 {STEEL}"
 MAT = "material 1 density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 " \
@@ -553,3 +555,35 @@ def test_cli_rank_count_must_be_positive(argv, fragment, capsys):
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "argument --np" in err and fragment in err
+
+
+def overflow_cases():
+    """Every number of a USER-SLM command in the doc decks, replaced by 1e999."""
+    from test_docs import BLOCKS
+    cases = []
+    for param in BLOCKS:
+        cmds = deck_commands(param.values[0])
+        for ci, cmd in enumerate(cmds):
+            words = cmd.split()
+            if not any(w.startswith("slm") for w in words[:4]):
+                continue
+            for wi, w in enumerate(words[1:], start=1):
+                if re.fullmatch(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?", w):
+                    bad = " ".join(words[:wi] + ["1e999"] + words[wi + 1:])
+                    cases.append(pytest.param(cmds[:ci], bad, id=f"{param.id}:{ci}:{wi}"))
+    return cases
+
+
+@pytest.mark.parametrize("setup,bad", overflow_cases())
+def test_every_doc_number_rejects_overflow(setup, bad, tmp_path, monkeypatch):
+    # each number a style reads goes through a check that names it (std::stod's
+    # out_of_range exception aborted the process before)
+    monkeypatch.chdir(tmp_path)
+    lmp = lammps_slm.lammps()
+    try:
+        run_lines(lmp, setup)
+        with pytest.raises(Exception) as info:
+            lmp.command(bad)
+        assert "1e999" in str(info.value), str(info.value)
+    finally:
+        lmp.close()
