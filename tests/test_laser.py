@@ -163,6 +163,21 @@ def test_narrow_conduction_kernel_ranks_and_newton(tmp_path):
 
 
 @pytest.mark.mpi
+def test_bad_path_file_stops_every_rank(tmp_path):
+    """Rank 0 reads a scan-path file and every rank parses its text, so a bad line stops
+    a 2-rank run with the message on all ranks (none waits for another)."""
+    from lammps_slm.run import LammpsError
+    (tmp_path / "bad.path").write_text("line 0 1e-4 2e-4 1e-4 0.5 60\n"
+                                       "line 2e-4 1e-4 1e999 1e-4 0.5 60\n")
+    deck = write_deck(tmp_path / "in.bad", geometry() + STYLES[:5] + [
+        "fix laser all slm/laser path bad.path radius 6e-5 reflectance 0.7 absorption 1e5",
+        "run 1"])
+    with pytest.raises(LammpsError) as err:
+        run_deck(deck, np=2, cwd=tmp_path, timeout=120)
+    assert "bad.path' line 2: '1e999' is out of range" in str(err.value)
+
+
+@pytest.mark.mpi
 def test_heating_limit_ranks_newton_and_restart(tmp_path):
     """fix slm/dt heating in the laser-melting deck, where it sets most steps (f_dt[2] =
     7): 1 and 2 ranks, newton on/off agree to 1e-10 after 200 steps, and on 2

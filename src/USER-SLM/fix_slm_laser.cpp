@@ -8,6 +8,7 @@
 #include "slm_restart.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "domain.h"
 #include "error.h"
 #include "fix_slm.h"
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 using namespace LAMMPS_NS;
 
@@ -141,8 +143,28 @@ FixSLMLaser::FixSLMLaser(LAMMPS *lmp, int narg, char **arg) :
 
 void FixSLMLaser::read_path(const char *file)
 {
-  std::ifstream in(file);
-  if (!in) error->all(FLERR, "{}: cannot open path file '{}'", ctx, file);
+  // rank 0 reads the file and every rank parses the same text, so every check
+  // below is collective (a rank that could not see the file would otherwise stop
+  // alone while the others wait)
+  std::string text;
+  int ok = 1;
+  if (comm->me == 0) {
+    std::ifstream f(file, std::ios::binary);
+    if (f) {
+      std::ostringstream buf;
+      buf << f.rdbuf();
+      text = buf.str();
+    } else {
+      ok = 0;
+    }
+  }
+  MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+  if (!ok) error->all(FLERR, "{}: cannot open path file '{}'", ctx, file);
+  bigint len = text.size();
+  MPI_Bcast(&len, 1, MPI_LMP_BIGINT, 0, world);
+  text.resize(len);
+  if (len > 0) MPI_Bcast(&text[0], (int) len, MPI_CHAR, 0, world);
+  std::istringstream in(text);
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
