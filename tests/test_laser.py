@@ -162,6 +162,22 @@ def test_narrow_conduction_kernel_ranks_and_newton(tmp_path):
     assert np.max(np.abs(wide["f_hub[2]"] - ref["f_hub[2]"])) > 1.0
 
 
+def test_dt_warns_of_forces_added_after_it(tmp_path):
+    """fix slm/dt takes the first step's acceleration limit in its setup: a fix defined
+    after it that adds forces (fix gravity) adds them later, so the fix says so; in the
+    order of the examples (gravity first) it says nothing."""
+    late = list(STYLES)
+    late.insert(late.index("fix dt all slm/dt 1") + 1,
+                late.pop(late.index("fix g all gravity 9.81 vector 0 0 -1")))
+    text = {}
+    for name, styles in (("first", STYLES), ("late", late)):
+        deck = write_deck(tmp_path / f"in.{name}", geometry() + styles + ["run 0"])
+        _, log = run_deck(deck, cwd=tmp_path, log=f"log.{name}")
+        text[name] = log.read_text()
+    assert "acceleration limit misses them: g (gravity)" in text["late"]
+    assert "acceleration limit misses" not in text["first"]
+
+
 @pytest.mark.mpi
 def test_bad_path_file_stops_every_rank(tmp_path):
     """Rank 0 reads a scan-path file and every rank parses its text, so a bad line stops

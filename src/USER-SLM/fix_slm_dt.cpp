@@ -7,6 +7,7 @@
 #include "slm_args.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "fix_slm.h"
 #include "fix_slm_source.h"
@@ -91,13 +92,26 @@ void FixSLMDt::init()
   // order of definition: the heating limit sees them only if they come first
   held = 0;
   bool after = false;
+  std::string late;
   for (auto &ifix : modify->get_fix_list()) {
     if (dynamic_cast<FixSLMTemperature *>(ifix)) held |= ifix->groupbit;
-    if (ifix == this) after = true;
-    else if (after && coef[HEATING] > 0.0 && dynamic_cast<FixSLMSource *>(ifix))
+    if (ifix == this) {
+      after = true;
+    } else if (after && coef[HEATING] > 0.0 && dynamic_cast<FixSLMSource *>(ifix)) {
       error->all(FLERR, "Fix slm/dt {}: keyword heating needs heat source fix {} ({}) "
                  "defined before it", id, ifix->id, ifix->style);
+    } else if (after && (modify->get_fix_mask(ifix) & FixConst::POST_FORCE) &&
+               !utils::strmatch(ifix->style, "^slm/") && strcmp(ifix->style, "enforce2d") != 0) {
+      // another fix that may add forces (gravity, addforce, ...; enforce2d only zeroes
+      // f_z): at a run's setup it adds them after this fix's setup took the acceleration
+      // limit
+      late += fmt::format(" {} ({})", ifix->id, ifix->style);
+    }
   }
+  if (!late.empty() && comm->me == 0)
+    error->warning(FLERR, "Fix slm/dt {}: fixes defined after it add their forces after its "
+                   "setup, so the first step's acceleration limit misses them:{}; define "
+                   "fix slm/dt after them", id, late);
 }
 
 void FixSLMDt::setup(int)
