@@ -77,6 +77,28 @@ def deck_commands(block, strip_comments=False):
     return out
 
 
+# a number as a LAMMPS input word
+NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+
+
+def doc_slm_commands():
+    """Each USER-SLM command of the ```lammps blocks of doc/*.md: (block id, the
+    block's commands, the command's index, its words, the index of the style's first
+    argument). A command counts when one of its first four words starts with slm."""
+    from test_docs import BLOCKS
+    for param in BLOCKS:
+        cmds = deck_commands(param.values[0])
+        for ci, cmd in enumerate(cmds):
+            words = cmd.split()
+            if words[0] in ("fix", "compute") and len(words) > 3 and words[3].startswith("slm"):
+                start = 4
+            elif any(w.startswith("slm") for w in words[:4]):
+                start = 1
+            else:
+                continue
+            yield param.id, cmds, ci, words, start
+
+
 def run_lines(lmp, lines):
     for line in lines:
         lmp.command(line)

@@ -5,12 +5,11 @@ error message must contain. Errors raised while parsing appear at the command;
 those only checkable at run time (missing variable, fix order, cutoff) at 'run 0'.
 """
 
-import re
 
 import pytest
 
 import lammps_slm
-from conftest import STEEL, block, deck_commands, run_lines
+from conftest import STEEL, block, deck_commands, NUMBER, doc_slm_commands, run_lines
 
 HUB = f"fix hub all slm h 1.5e-4 temperature 1500 {STEEL}"
 MAT = "material 1 density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 " \
@@ -557,20 +556,16 @@ def test_cli_rank_count_must_be_positive(argv, fragment, capsys):
     assert "argument --np" in err and fragment in err
 
 
+
+
 def overflow_cases():
     """Every number of a USER-SLM command in the doc decks, replaced by 1e999."""
-    from test_docs import BLOCKS
     cases = []
-    for param in BLOCKS:
-        cmds = deck_commands(param.values[0])
-        for ci, cmd in enumerate(cmds):
-            words = cmd.split()
-            if not any(w.startswith("slm") for w in words[:4]):
-                continue
-            for wi, w in enumerate(words[1:], start=1):
-                if re.fullmatch(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?", w):
-                    bad = " ".join(words[:wi] + ["1e999"] + words[wi + 1:])
-                    cases.append(pytest.param(cmds[:ci], bad, id=f"{param.id}:{ci}:{wi}"))
+    for block, cmds, ci, words, _ in doc_slm_commands():
+        for wi, w in enumerate(words[1:], start=1):
+            if NUMBER.fullmatch(w):
+                bad = " ".join(words[:wi] + ["1e999"] + words[wi + 1:])
+                cases.append(pytest.param(cmds[:ci], bad, id=f"{block}:{ci}:{wi}"))
     return cases
 
 

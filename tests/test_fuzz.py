@@ -13,14 +13,13 @@ About 3800 variants, 12 minutes on 2 cores (`pytest -m slow tests/test_fuzz.py`)
 """
 
 import json
-import re
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from conftest import deck_commands
+from conftest import NUMBER, doc_slm_commands
 
 # run one deck in a fresh process: the last line says how it ended
 RUNNER = r"""
@@ -37,39 +36,26 @@ bad = [k for k, v in lmp.last_thermo().items() if isinstance(v, float) and not m
 print("OK::" + ",".join(bad))
 """
 MUTATIONS = ["abc", "-1", "0", "nan", "inf", "1e999", "DEL", "CUT"]
-NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
-
-
-def slm_style(words):
-    """The USER-SLM style a command defines and the index of its first argument."""
-    if words[0] in ("fix", "compute") and len(words) > 3 and words[3].startswith("slm"):
-        return words[3], 4
-    if words[0] == "pair_style" and any(w.startswith("slm/") for w in words):
-        return "pair_style", 1
-    return None, None
 
 
 def variants():
-    from test_docs import BLOCKS
     out = []
-    for param in BLOCKS:
-        cmds = deck_commands(param.values[0])
-        for ci, cmd in enumerate(cmds):
-            words = cmd.split()
-            style, start = slm_style(words)
-            if not style:
-                continue
-            for wi in range(start, len(words)):
-                for mut in MUTATIONS:
-                    if mut == "CUT":
-                        new = words[:wi]
-                    elif mut == "DEL":
-                        new = words[:wi] + words[wi + 1:]
-                    elif mut == "abc" or NUMBER.fullmatch(words[wi]):
-                        new = words[:wi] + [mut] + words[wi + 1:]
-                    else:
-                        continue
-                    out.append((param.id, style, " ".join(new), cmds[:ci] + [" ".join(new)] + cmds[ci + 1:]))
+    for block, cmds, ci, words, start in doc_slm_commands():
+        # the styles' own commands; pair_coeff and the like are LAMMPS's
+        if start == 1 and words[0] != "pair_style":
+            continue
+        style = words[3] if start == 4 else "pair_style"
+        for wi in range(start, len(words)):
+            for mut in MUTATIONS:
+                if mut == "CUT":
+                    new = words[:wi]
+                elif mut == "DEL":
+                    new = words[:wi] + words[wi + 1:]
+                elif mut == "abc" or NUMBER.fullmatch(words[wi]):
+                    new = words[:wi] + [mut] + words[wi + 1:]
+                else:
+                    continue
+                out.append((block, style, " ".join(new), cmds[:ci] + [" ".join(new)] + cmds[ci + 1:]))
     return out
 
 
