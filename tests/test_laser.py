@@ -178,6 +178,32 @@ def test_dt_warns_of_forces_added_after_it(tmp_path):
     assert "acceleration limit misses" not in text["first"]
 
 
+def test_laser_warns_once_per_run_of_a_beam_that_heats_nothing(tmp_path):
+    """A beam that is on over no atom of its group (off the box, or beside the part
+    when the group is part of the material) deposits nothing: the fix says so once in
+    each run, and not when the beam is on the material."""
+    laser = STYLES.index(next(s for s in STYLES if s.startswith("fix laser")))
+    cases = {
+        "on": STYLES[laser],
+        "off_box": STYLES[laser].replace("position 0.8e-4 1e-4", "position 1e-3 1e-3"),
+        "beside": "fix laser left slm/laser power 60 radius 6e-5 reflectance 0.7 "
+                  "absorption 1e5 position 3.1e-4 1e-4",
+    }
+    text = {}
+    for name, line in cases.items():
+        styles = STYLES[:laser] + [line] + STYLES[laser + 1:]
+        deck = write_deck(tmp_path / f"in.{name}", geometry() + [
+            "region left block INF 1e-4 INF INF INF INF units box",
+            "group left region left"] + styles + ["run 0", "run 3"])
+        _, log = run_deck(deck, cwd=tmp_path, log=f"log.{name}")
+        text[name] = log.read_text()
+    assert "heats nothing" not in text["on"]
+    for name in ("off_box", "beside"):
+        assert text[name].count("heats nothing") == 2, text[name][-2000:]
+    assert "Fix slm/laser laser: the beam at (0.001, 0.001) m is on (60 W)" in text["off_box"]
+    assert "no atom of group left lies within 3 r_L" in text["beside"]
+
+
 @pytest.mark.mpi
 def test_bad_path_file_stops_every_rank(tmp_path):
     """Rank 0 reads a scan-path file and every rank parses its text, so a bad line stops

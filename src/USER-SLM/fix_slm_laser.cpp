@@ -12,9 +12,11 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_slm.h"
+#include "group.h"
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -35,7 +37,7 @@ FixSLMLaser::FixSLMLaser(LAMMPS *lmp, int narg, char **arg) :
     FixSLMSource(lmp, narg, arg, "slm/laser"), vx(0.0), vy(0.0), tstart(0.0),
     tstop(std::numeric_limits<double>::infinity()), use_path(0), depth_surface(1),
     zplane(0.0), exact(1), cell(0.0), bx(0.0), by(0.0), pbeam(0.0), footprint(0.0),
-    clip{0.0, 0.0, 0.0, 0.0}, have_clip(0)
+    clip{0.0, 0.0, 0.0, 0.0}, have_clip(0), warned_miss(0)
 {
   size_vector = 7;
   extvector = -1;
@@ -193,6 +195,7 @@ void FixSLMLaser::read_path(const char *file)
 void FixSLMLaser::init()
 {
   FixSLMSource::init();
+  warned_miss = 0;
   const std::string c = ctx + " keyword";
   if (pvalue.defined()) pvalue.init(lmp, c + " power");
   xvalue.init(lmp, c + " position");
@@ -278,7 +281,10 @@ void FixSLMLaser::compute_power()
   };
   const double x0 = std::max(bx - reach, face(0, 0)), x1 = std::min(bx + reach, face(0, 1));
   const double y0 = std::max(by - reach, face(1, 0)), y1 = std::min(by + reach, face(1, 1));
-  if (!(x1 > x0) || !(y1 > y0)) return;    // the beam is off the box
+  if (!(x1 > x0) || !(y1 > y0)) {    // the beam is off the box
+    warn_miss();
+    return;
+  }
   const int nx = std::max(1, static_cast<int>(std::ceil((x1 - x0) / cell)));
   const int ny = std::max(1, static_cast<int>(std::ceil((y1 - y0) / cell)));
   const double cx = (x1 - x0) / nx, cy = (y1 - y0) / ny;
@@ -301,6 +307,8 @@ void FixSLMLaser::compute_power()
     if (c >= 0) colmax[c] = std::max(colmax[c], x[i][2]);
   }
   MPI_Allreduce(MPI_IN_PLACE, colmax.data(), nx * ny, MPI_DOUBLE, MPI_MAX, world);
+  if (std::none_of(colmax.begin(), colmax.end(), [ninf](double z) { return z > ninf; }))
+    warn_miss();
 
   if (exact) {
     for (int iy = 0; iy < ny; iy++)
@@ -349,6 +357,22 @@ void FixSLMLaser::compute_power()
   MPI_Allreduce(MPI_IN_PLACE, &wsum, 1, MPI_DOUBLE, MPI_SUM, world);
   const double scale = wsum > 0.0 ? (1.0 - beam.reflectance) * pbeam * footprint / wsum : 0.0;
   for (int i = 0; i < nlocal; i++) qe[i][0] *= scale;
+}
+
+/* ----------------------------------------------------------------------
+   the laser is on but no atom of the group is under its footprint (a position
+   left at its default, a path beside the part): said once per run, since a scan
+   may legitimately run past the part's edge
+------------------------------------------------------------------------- */
+
+void FixSLMLaser::warn_miss()
+{
+  if (warned_miss) return;
+  warned_miss = 1;
+  if (comm->me == 0)
+    error->warning(FLERR, "{} {}: the beam at ({}, {}) m is on ({} W) at time {} s but no atom "
+                   "of group {} lies within 3 r_L of its axis, so it heats nothing (said once "
+                   "per run)", ctx, id, bx, by, pbeam, current_time(), group->names[igroup]);
 }
 
 /* ---------------------------------------------------------------------- */

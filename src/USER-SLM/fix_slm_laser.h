@@ -46,6 +46,9 @@ class FixSLMLaser : public FixSLMSource {
   // reneighboring, and write_restart resets it)
   double clip[4];
   int have_clip;
+  int warned_miss;               // this run has warned of a beam that heats nothing
+
+  void warn_miss();
 
   void read_path(const char *file);
   void beam_at(double t);
