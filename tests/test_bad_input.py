@@ -5,11 +5,10 @@ error message must contain. Errors raised while parsing appear at the command;
 those only checkable at run time (missing variable, fix order, cutoff) at 'run 0'.
 """
 
-
 import pytest
 
 import lammps_slm
-from conftest import STEEL, block, deck_commands, NUMBER, doc_slm_commands, run_lines
+from conftest import STEEL, block, NUMBER, doc_slm_commands, run_lines
 
 HUB = f"fix hub all slm h 1.5e-4 temperature 1500 {STEEL}"
 MAT = "material 1 density 7200 law mushy solidus 1679 liquidus 1727 latent 2.69e5 " \
@@ -554,8 +553,6 @@ def test_cli_rank_count_must_be_positive(argv, fragment, capsys):
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "argument --np" in err and fragment in err
-
-
 
 
 def overflow_cases():

@@ -182,7 +182,7 @@ def test_laser_warns_once_per_run_of_a_beam_that_heats_nothing(tmp_path):
     """A beam that is on over no atom of its group (off the box, or beside the part
     when the group is part of the material) deposits nothing: the fix says so once in
     each run, and not when the beam is on the material."""
-    laser = STYLES.index(next(s for s in STYLES if s.startswith("fix laser")))
+    laser = next(i for i, s in enumerate(STYLES) if s.startswith("fix laser"))
     cases = {
         "on": STYLES[laser],
         "off_box": STYLES[laser].replace("position 0.8e-4 1e-4", "position 1e-3 1e-3"),

@@ -307,7 +307,9 @@ void FixSLMLaser::compute_power()
     if (c >= 0) colmax[c] = std::max(colmax[c], x[i][2]);
   }
   MPI_Allreduce(MPI_IN_PLACE, colmax.data(), nx * ny, MPI_DOUBLE, MPI_MAX, world);
-  if (std::none_of(colmax.begin(), colmax.end(), [ninf](double z) { return z > ninf; }))
+  // a run that has warned need not scan again
+  if (!warned_miss &&
+      std::none_of(colmax.begin(), colmax.end(), [ninf](double z) { return z > ninf; }))
     warn_miss();
 
   if (exact) {
